@@ -99,3 +99,36 @@ def main_cli():
     from icegallop.cli import main
 
     return main
+
+
+def test_time_domain_settles_on_the_energy_method_limit_cycle(tmp_path):
+    # where one mode gallops and the structure is nearly linear, the two methods must agree:
+    # a single conductor with a saturating lift (CL = −sin α + 20 sin³α) and light damping
+    # (0.5 %) at 2.2 m/s, where the 2-loop vertical mode gallops at 0.19 m amplitude. Started
+    # at 0.6 and at 1.4 times the energy method's amplitude, the time integration converges
+    # onto it from both sides.
+    from icegallop.analysis.timedomain import SimulationSettings, simulate
+
+    p = write_table(tmp_path / "cubic.csv", lambda a: 0.02 + 0 * a,
+                    lambda a: -1.0 * np.sin(a) + 20.0 * np.sin(a) ** 3, lambda a: 0 * a)
+    line = make_line(element_length=10.0, ice={"coefficients": p},
+                     damping={"frequencies": [0.2, 1.0], "ratios": [0.005, 0.005]})
+    en = energy_balance(line, [0.0, 2.2])
+    (mode,) = [m for m in en.modes if m.label == "2-loop vertical"]
+    gamma = float(mode.gamma[-1])
+    expect = mode.stations["quarter"]["vertical_ptp_m"][-1]
+    ce = en.cycle(mode.label, 1)
+    settled = []
+    for factor in (0.6, 1.4):
+        x, v = cycle_samples(ce.shape, ce.omega, factor * gamma, 8)
+        s = SimulationSettings(duration=600.0, dt=0.01, perturbation=0.0)
+        res = simulate(line, 2.2, s, initial=(ce.state + x[0], v[0]))
+        q = res.summary()["quarter"]
+        settled.append(q["vertical_ptp_m"])
+        # the motion stays in the galloping mode: its frequency, not another mode's
+        assert q["frequency_hz"] == pytest.approx(ce.omega / (2 * math.pi), rel=0.01)
+    # from below it grows, from above it decays, towards the energy method's amplitude:
+    # 600 s are ~2 time constants 1/σ of the approach, so each end is within 2 % of it
+    # (observed: 0.380 and 0.387 m around 0.385 m)
+    assert settled[0] < expect < settled[1]
+    assert settled == pytest.approx([expect, expect], rel=0.02)
