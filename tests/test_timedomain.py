@@ -142,6 +142,22 @@ def test_non_convergence_raises_with_what_was_tried(benchmark_line):
         simulate(benchmark_line, 20.0, s)
 
 
+def test_a_non_finite_state_is_refused_and_never_converges(benchmark_line):
+    from icegallop.analysis import newmark
+
+    zeros = np.zeros((benchmark_line.span.n_elements + 1, 6))
+    bad = zeros.copy()
+    bad[40, 2] = np.nan
+    with pytest.raises(CaseError, match=r"initial.*non-finite"):
+        simulate(benchmark_line, 20.0, SimulationSettings(duration=1.0), initial=(zeros, bad))
+    # inside the stepper a NaN residual or increment must fail the convergence test
+    # (a NaN compares false with everything, so a plain running maximum would drop it)
+    free = np.ones_like(zeros, dtype=bool)
+    assert math.isnan(newmark._maxabs(bad, free))
+    u, v, a = zeros.copy(), zeros.copy(), zeros.copy()
+    assert math.isnan(newmark._correct(u, v, a, bad, 1.0, 1.0))
+
+
 def test_settings_are_validated():
     with pytest.raises(CaseError, match="output_dt"):
         SimulationSettings(dt=0.003, output_dt=0.05)

@@ -100,7 +100,7 @@ def _maxabs(x, free):
         for i in range(b):
             if free[j, i]:
                 a = abs(x[j, i])
-                if a > m:
+                if a > m or a != a:  # a NaN sticks: a non-finite residual never converges
                     m = a
     return m
 
@@ -113,6 +113,60 @@ def _record(u, st_nodes, st_w, hist, row):
         for c in range(3):  # uy, uz, θx
             d = (1, 2, 3)[c]
             hist[row, s, c] = (1.0 - w) * u[j, d] + w * u[j + 1, d]
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def _combine(R, rcur, c_k, rprev, alpha_h, MD, a, mass_diagonal):
+    """``R = c_k rcur (+ α_h rprev) (+ diag(M) a)``, in vectorisable passes."""
+    n, b = R.shape
+    for j in range(n):
+        for i in range(b):
+            R[j, i] = c_k * rcur[j, i]
+    if alpha_h != 0.0:
+        for j in range(n):
+            for i in range(b):
+                R[j, i] += alpha_h * rprev[j, i]
+    if mass_diagonal:
+        for j in range(n):
+            for i in range(b):
+                R[j, i] += MD[j, i, i] * a[j, i]
+
+
+@njit(cache=True)
+def _correct(u, v, a, du, c_v, c_m):
+    """Apply the Newton increment ``du``; return its largest magnitude (NaN if any is)."""
+    n, b = u.shape
+    step = 0.0
+    for j in range(n):
+        for i in range(b):
+            d = du[j, i]  # zero at fixed DoFs
+            u[j, i] -= d
+            v[j, i] -= c_v * d
+            a[j, i] -= c_m * d
+            ad = abs(d)
+            if ad > step or ad != ad:  # a NaN sticks
+                step = ad
+    return step
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def _extrapolate(u, v, a, u0, v0, a0, past, ring, weights, dt, c_m, c_a, gamma):
+    """Newmark predictor from the polynomial through the last converged displacements."""
+    n, b = u.shape
+    for j in range(n):
+        for i in range(b):
+            u[j, i] = 0.0
+    for q in range(ring.shape[0]):
+        w = weights[q]
+        pq = past[ring[q]]
+        for j in range(n):
+            for i in range(b):
+                u[j, i] += w * pq[j, i]
+    for j in range(n):
+        for i in range(b):
+            ai = (u[j, i] - u0[j, i] - dt * v0[j, i]) * c_m - c_a * a0[j, i]
+            a[j, i] = ai
+            v[j, i] = v0[j, i] + dt * ((1.0 - gamma) * a0[j, i] + gamma * ai)
 
 
 #: weights of the extrapolation from the last p values (newest first), row p - 1
@@ -203,15 +257,7 @@ def run_steps(nsteps, dt, beta, gamma, alpha_h, u, v, a, rprev, X, offsets, l0, 
         a0[:] = a
         # fixed DoFs are zero in every array, so no mask is needed below
         if extrapolate:
-            for j in range(n):
-                for i in range(b):
-                    acc = 0.0
-                    for q in range(p):
-                        acc += weights[q] * past[ring[q], j, i]
-                    ai = (acc - u0[j, i] - dt * v0[j, i]) * c_m - c_a * a0[j, i]
-                    u[j, i] = acc
-                    a[j, i] = ai
-                    v[j, i] = v0[j, i] + dt * ((1.0 - gamma) * a0[j, i] + gamma * ai)
+            _extrapolate(u, v, a, u0, v0, a0, past, ring, weights, dt, c_m, c_a, gamma)
         else:
             for j in range(n):
                 for i in range(b):
@@ -224,14 +270,7 @@ def run_steps(nsteps, dt, beta, gamma, alpha_h, u, v, a, rprev, X, offsets, l0, 
             state_forces(u, v, X, offsets, l0, EA, GJ, wnode, trib, wind, rho, diam, phi0,
                          tab_index, knots, nknots, coef, CD, CU, CUt, work, rcur)
             stats[4] += 1
-            for j in range(n):
-                for i in range(b):
-                    r = c_k * rcur[j, i]
-                    if alpha_h != 0.0:
-                        r += alpha_h * rprev[j, i]
-                    if mass_diagonal:
-                        r += MD[j, i, i] * a[j, i]
-                    R[j, i] = r
+            _combine(R, rcur, c_k, rprev, alpha_h, MD, a, mass_diagonal)
             if not mass_diagonal:
                 if mass_blockdiag:
                     _bdmv(MD, a, R)
@@ -248,14 +287,7 @@ def run_steps(nsteps, dt, beta, gamma, alpha_h, u, v, a, rprev, X, offsets, l0, 
                 refactored = True
                 stats[1] += 1
             blocktri_solve_into(Dinv, Lt, Uc, free, R, ywork, du)
-            step = 0.0
-            for j in range(n):
-                for i in range(b):
-                    d = du[j, i]  # zero at fixed DoFs
-                    u[j, i] -= d
-                    v[j, i] -= c_v * d
-                    a[j, i] -= c_m * d
-                    step = max(step, abs(d))
+            step = _correct(u, v, a, du, c_v, c_m)
             stats[0] += 1
             if res <= tol_r and step <= tol_u:
                 converged = True

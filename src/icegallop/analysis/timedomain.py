@@ -384,7 +384,13 @@ def simulate(line: Line, wind: float, settings: SimulationSettings | None = None
         u = static + _perturbation(line, st, static, s)
         v = st.zeros()
     else:
-        u, v = initial[0].copy(), initial[1].copy()
+        u, v = (np.array(x, dtype=float) for x in initial)
+        for name, x in (("displacements", u), ("velocities", v)):
+            if x.shape != static.shape:
+                raise CaseError("initial", f"{name} must have shape {static.shape}, "
+                                f"got {x.shape}")
+            if not np.all(np.isfinite(x)):
+                raise CaseError("initial", f"{name} hold non-finite values")
     u[~st.free] = 0.0
     v[~st.free] = 0.0
     # constant mass and Rayleigh damping of the static state
