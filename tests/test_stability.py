@@ -66,3 +66,18 @@ def test_modes_are_tracked_through_crossings():
     assert np.all(np.diff(by["2-loop horizontal"].damping_ratio) > 0)
     assert res.onset_speed is not None
     assert res.to_dict()["onset_speed_m_s"] == res.onset_speed
+
+
+def test_labels_do_not_depend_on_where_a_sweep_starts(benchmark_line):
+    # at 20 m/s the benchmark's modes are strongly coupled; asked for 20 m/s alone, the
+    # analysis must still reach them from the no-wind modes and label them as the sweep from
+    # 0 m/s does, with the same eigenvalues (static states from different continuations
+    # agree to the Newton tolerance, ~1e-9 relative in λ)
+    full = stability(benchmark_line, np.arange(0.0, 21.0, 1.0), method="modal")
+    alone = stability(benchmark_line, [20.0], method="modal")
+    assert alone.speeds.tolist() == [20.0]
+    lam_full = {m.label: m.eigenvalues[-1] for m in full.modes}
+    lam_alone = {m.label: m.eigenvalues[-1] for m in alone.modes}
+    assert lam_alone.keys() == lam_full.keys()
+    for label, lam in lam_alone.items():
+        assert lam == pytest.approx(lam_full[label], rel=1e-6), label

@@ -5,8 +5,9 @@ At every wind speed the span is linearised about its static equilibrium
 ``M ẍ + C ẋ + K x = 0`` give the frequency ``Im λ / 2π`` and damping ratio
 ``ζ = −Re λ / |λ|`` of every mode (paper Figs. 11–12, 16–17). Modes are followed from one
 speed to the next by their shapes (modal assurance criterion, optimal assignment), and
-keep the label they have at the first speed of the sweep (the no-wind modes when it starts
-at 0 m/s, as the default speeds do). The onset wind speed is the lowest
+keep the label of the no-wind mode they start from: a sweep that starts in wind is reached
+from 0 m/s through unreported lead-in speeds, so the labels do not depend on where the sweep
+starts. The onset wind speed is the lowest
 speed at which a tracked mode's damping ratio crosses zero, interpolated linearly.
 
 Two solvers give the same eigenvalues: ``"full"`` (shift-invert Arnoldi on the whole
@@ -242,6 +243,22 @@ def _onset(speeds: np.ndarray, zeta: np.ndarray) -> float | None:
     return None
 
 
+#: largest speed step of the lead-in from zero wind to the first requested speed [m/s]
+LEAD_IN_STEP = 2.0
+
+
+def lead_in_speeds(first: float) -> np.ndarray:
+    """Speeds from 0 up to (not including) ``first`` [m/s], at most ``LEAD_IN_STEP`` apart.
+
+    The stability analysis tracks its modes through them so that the labels are those of
+    the no-wind modes whatever speed a sweep starts at (empty when ``first`` is 0).
+    """
+    if first <= 0.0:
+        return np.zeros(0)
+    n = math.ceil(first / LEAD_IN_STEP)
+    return np.linspace(0.0, first, n + 1)[:-1]
+
+
 def stability(line: Line, speeds=None, *, max_frequency: float = 1.0,
               count: int | None = None, method: str = "full", basis: int | None = None,
               static: StaticWindResult | None = None,
@@ -275,15 +292,21 @@ def stability(line: Line, speeds=None, *, max_frequency: float = 1.0,
     speeds = static.speeds
     aero = Aerodynamics.of(line, st)
     free = st.free
+    # modes are labelled at zero wind and tracked up: a sweep that starts in wind is
+    # reached through lead-in speeds (at most LEAD_IN_STEP apart) that are not reported
+    lead = lead_in_speeds(float(speeds[0]))
+    path = [(w, u, False) for w, u in zip(lead, static_wind(line, lead, structure=st).states,
+                                           strict=True)] if lead.size else []
+    path += [(w, u, True) for w, u in zip(speeds, static.states, strict=True)]
     n_track = count
     labels: list[str] = []
     prev = None
     lams, shapes = [], []
     M0 = None
-    for i, w in enumerate(speeds):
-        sysm = linearise(line, st, static.states[i], w, aero)
+    for w, state, keep in path:
+        sysm = linearise(line, st, state, w, aero)
         if n_track is None:
-            res0 = modal_analysis(line, count=60, state=static.states[i], structure=st)
+            res0 = modal_analysis(line, count=60, state=state, structure=st)
             n_track = max(1, int(np.sum(res0.frequencies_hz < max_frequency)))
         if basis is not None and basis < n_track:
             raise ValueError(f"a modal basis of {basis} modes cannot track {n_track} modes")
@@ -303,8 +326,9 @@ def stability(line: Line, speeds=None, *, max_frequency: float = 1.0,
             rows, cols = linear_sum_assignment(-mac)
             chosen = cols[np.argsort(rows)]
         prev = cm.shapes[chosen]
-        lams.append(cm.eigenvalues[chosen])
-        shapes.append(prev)
+        if keep:
+            lams.append(cm.eigenvalues[chosen])
+            shapes.append(prev)
     lam = np.array(lams).T
     freq_a = lam.imag / (2.0 * math.pi)
     zeta_a = -lam.real / np.abs(lam)
