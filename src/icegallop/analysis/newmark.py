@@ -55,13 +55,11 @@ def _symv(D, U, Ut, x, scale, out):
 
 @njit(cache=True, fastmath=True, error_model="numpy")
 def _bdmv(D, x, out):
-    """out += A x for a block-diagonal A."""
-    n, b = x.shape
-    for j in range(n):
-        for k in range(b):
-            xk = x[j, k]
-            for i in range(b):
-                out[j, i] += D[j, i, k] * xk
+    """out += A x for a block-diagonal A of symmetric 6×6 blocks."""
+    for j in range(x.shape[0]):
+        c = col6(D[j], x, j)
+        for i in range(6):
+            out[j, i] += c[i]
 
 
 @njit(cache=True)
@@ -152,21 +150,38 @@ def _correct(u, v, a, du, c_v, c_m):
 @njit(cache=True, fastmath=True, error_model="numpy")
 def _extrapolate(u, v, a, u0, v0, a0, past, ring, weights, dt, c_m, c_a, gamma):
     """Newmark predictor from the polynomial through the last converged displacements."""
-    n, b = u.shape
-    for j in range(n):
-        for i in range(b):
-            u[j, i] = 0.0
+    uf = u.reshape(-1)
+    vf = v.reshape(-1)
+    af = a.reshape(-1)
+    u0f = u0.reshape(-1)
+    v0f = v0.reshape(-1)
+    a0f = a0.reshape(-1)
+    m = uf.size
+    uf[:] = 0.0
     for q in range(ring.shape[0]):
         w = weights[q]
-        pq = past[ring[q]]
-        for j in range(n):
-            for i in range(b):
-                u[j, i] += w * pq[j, i]
-    for j in range(n):
-        for i in range(b):
-            ai = (u[j, i] - u0[j, i] - dt * v0[j, i]) * c_m - c_a * a0[j, i]
-            a[j, i] = ai
-            v[j, i] = v0[j, i] + dt * ((1.0 - gamma) * a0[j, i] + gamma * ai)
+        pq = past[ring[q]].reshape(-1)
+        for i in range(m):
+            uf[i] += w * pq[i]
+    for i in range(m):
+        ai = (uf[i] - u0f[i] - dt * v0f[i]) * c_m - c_a * a0f[i]
+        af[i] = ai
+        vf[i] = v0f[i] + dt * ((1.0 - gamma) * a0f[i] + gamma * ai)
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def _copy3(u, v, a, u0, v0, a0):
+    """u0, v0, a0 = u, v, a (contiguous arrays of one shape)."""
+    uf = u.reshape(-1)
+    vf = v.reshape(-1)
+    af = a.reshape(-1)
+    u0f = u0.reshape(-1)
+    v0f = v0.reshape(-1)
+    a0f = a0.reshape(-1)
+    for i in range(uf.size):
+        u0f[i] = uf[i]
+        v0f[i] = vf[i]
+        a0f[i] = af[i]
 
 
 #: weights of the extrapolation from the last p values (newest first), row p - 1
@@ -252,9 +267,7 @@ def run_steps(nsteps, dt, beta, gamma, alpha_h, u, v, a, rprev, X, offsets, l0, 
         extrapolate = p > 1 and npast[0] >= p
         for q in range(p):
             ring[q] = (npast[0] - 1 - q) % p
-        u0[:] = u
-        v0[:] = v
-        a0[:] = a
+        _copy3(u, v, a, u0, v0, a0)
         # fixed DoFs are zero in every array, so no mask is needed below
         if extrapolate:
             _extrapolate(u, v, a, u0, v0, a0, past, ring, weights, dt, c_m, c_a, gamma)

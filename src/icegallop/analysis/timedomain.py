@@ -411,6 +411,8 @@ def simulate(line: Line, wind: float, settings: SimulationSettings | None = None
             np.empty((st.n_nodes, nc, 3)), np.empty(st.n_nodes), np.empty((st.n_nodes - 1, nc)))
     newmark.state_forces(u, v, *model, C.D, C.U, mats[5], work, rprev)
     a = M.factor(st.free).solve(-rprev)
+    # the stepper works on flat views of the state: C-contiguous arrays
+    u, v, a = (np.ascontiguousarray(x) for x in (u, v, a))
     beta, gamma, alpha_h = s.newmark_coefficients
     tol_r = s.residual_tol * st.force_scale
     names = [n for n, _ in s.stations]
