@@ -149,39 +149,22 @@ def _correct(u, v, a, du, c_v, c_m):
 
 @njit(cache=True, fastmath=True, error_model="numpy")
 def _extrapolate(u, v, a, u0, v0, a0, past, ring, weights, dt, c_m, c_a, gamma):
-    """Newmark predictor from the polynomial through the last converged displacements."""
-    uf = u.reshape(-1)
-    vf = v.reshape(-1)
-    af = a.reshape(-1)
-    u0f = u0.reshape(-1)
-    v0f = v0.reshape(-1)
-    a0f = a0.reshape(-1)
-    m = uf.size
-    uf[:] = 0.0
+    """Newmark predictor from the polynomial through the last converged displacements.
+
+    All arrays are flat views of the state (``past`` of shape ``(p, n·6)``), so the loops
+    run over contiguous memory.
+    """
+    m = u.size
+    u[:] = 0.0
     for q in range(ring.shape[0]):
         w = weights[q]
-        pq = past[ring[q]].reshape(-1)
+        pq = past[ring[q]]
         for i in range(m):
-            uf[i] += w * pq[i]
+            u[i] += w * pq[i]
     for i in range(m):
-        ai = (uf[i] - u0f[i] - dt * v0f[i]) * c_m - c_a * a0f[i]
-        af[i] = ai
-        vf[i] = v0f[i] + dt * ((1.0 - gamma) * a0f[i] + gamma * ai)
-
-
-@njit(cache=True, fastmath=True, error_model="numpy")
-def _copy3(u, v, a, u0, v0, a0):
-    """u0, v0, a0 = u, v, a (contiguous arrays of one shape)."""
-    uf = u.reshape(-1)
-    vf = v.reshape(-1)
-    af = a.reshape(-1)
-    u0f = u0.reshape(-1)
-    v0f = v0.reshape(-1)
-    a0f = a0.reshape(-1)
-    for i in range(uf.size):
-        u0f[i] = uf[i]
-        v0f[i] = vf[i]
-        a0f[i] = af[i]
+        ai = (u[i] - u0[i] - dt * v0[i]) * c_m - c_a * a0[i]
+        a[i] = ai
+        v[i] = v0[i] + dt * ((1.0 - gamma) * a0[i] + gamma * ai)
 
 
 #: weights of the extrapolation from the last p values (newest first), row p - 1
@@ -259,6 +242,10 @@ def run_steps(nsteps, dt, beta, gamma, alpha_h, u, v, a, rprev, X, offsets, l0, 
     du = np.empty_like(u)
     ywork = np.empty_like(u)
     p = past.shape[0]
+    # flat views (the state arrays are C-contiguous): contiguous loops for the bookkeeping
+    uf, vf, af = u.reshape(-1), v.reshape(-1), a.reshape(-1)
+    u0f, v0f, a0f = u0.reshape(-1), v0.reshape(-1), a0.reshape(-1)
+    pastf = past.reshape(p, -1)
     ring = np.empty(p, dtype=np.int64)
     weights = EXTRAPOLATE[p - 1, :p].copy()
     for s in range(nsteps):
@@ -267,10 +254,12 @@ def run_steps(nsteps, dt, beta, gamma, alpha_h, u, v, a, rprev, X, offsets, l0, 
         extrapolate = p > 1 and npast[0] >= p
         for q in range(p):
             ring[q] = (npast[0] - 1 - q) % p
-        _copy3(u, v, a, u0, v0, a0)
+        u0f[:] = uf
+        v0f[:] = vf
+        a0f[:] = af
         # fixed DoFs are zero in every array, so no mask is needed below
         if extrapolate:
-            _extrapolate(u, v, a, u0, v0, a0, past, ring, weights, dt, c_m, c_a, gamma)
+            _extrapolate(uf, vf, af, u0f, v0f, a0f, pastf, ring, weights, dt, c_m, c_a, gamma)
         else:
             for j in range(n):
                 for i in range(b):
@@ -306,11 +295,11 @@ def run_steps(nsteps, dt, beta, gamma, alpha_h, u, v, a, rprev, X, offsets, l0, 
                 converged = True
                 break
         if not converged:
-            u[:] = u0
-            v[:] = v0
-            a[:] = a0
+            uf[:] = u0f
+            vf[:] = v0f
+            af[:] = a0f
             return s, res
-        past[npast[0] % p] = u
+        pastf[npast[0] % p] = uf
         npast[0] += 1
         if alpha_h != 0.0:
             state_forces(u, v, X, offsets, l0, EA, GJ, wnode, trib, wind, rho, diam, phi0,
