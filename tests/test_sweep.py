@@ -34,10 +34,12 @@ def _numbers(ds: xr.Dataset) -> dict:
     return {v: ds[v].values for v in ds.data_vars}
 
 
-def test_dask_cluster_gives_the_same_numbers_as_local_processes(tmp_path, small_line):
+def test_dask_cluster_gives_the_same_numbers_as_local_processes(tmp_path, benchmark_line):
+    # the benchmark span (474 DoF) is large enough for threaded BLAS in its static solve:
+    # local workers must run it single-threaded, as Dask workers do, to agree bit for bit
     from distributed import LocalCluster
 
-    sweep = Sweep(small_line, "simulate", speeds=(12.0, 18.0), ice_angles=(-10.0, 10.0),
+    sweep = Sweep(benchmark_line, "simulate", speeds=(12.0, 18.0), ice_angles=(-10.0, 10.0),
                   settings=SHORT)
     local = run_sweep(sweep, tmp_path / "local", workers=2)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,

@@ -17,9 +17,11 @@ refused. At the end the cases are combined into
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
+import multiprocessing
 import os
 import tempfile
 import time
@@ -339,15 +341,38 @@ def _execute(tasks: list[Task], case_text: str, settings: dict, scheduler: str |
             for fut in dask_completed(futures):
                 yield futures[fut], fut.result()
         return
-    n = workers or os.cpu_count() or 1
-    if n == 1:
-        for t in tasks:
-            yield t, run_task(t, case_text, settings)
-        return
-    with ProcessPoolExecutor(max_workers=n) as pool:
+    n = min(workers or os.cpu_count() or 1, len(tasks))
+    with _single_threaded_blas(), ProcessPoolExecutor(
+            max_workers=n, mp_context=multiprocessing.get_context("spawn")) as pool:
         futures = {pool.submit(run_task, t, case_text, settings): t for t in tasks}
         for fut in as_completed(futures):
             yield futures[fut], fut.result()
+
+
+#: what Dask's worker processes set: one BLAS/OpenMP thread per process
+SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                     "MKL_NUM_THREADS": "1"}
+
+
+@contextlib.contextmanager
+def _single_threaded_blas():
+    """Start local workers as Dask starts its own: fresh processes, one BLAS thread each.
+
+    Processes on every core do not oversubscribe them with BLAS threads, and the round-off
+    of threaded linear algebra (static solve, eigenvalues) is that of a Dask worker, so a
+    local sweep and a cluster sweep give the same numbers bit for bit. The variables only
+    take effect in spawned processes (BLAS reads them when it loads).
+    """
+    saved = {k: os.environ.get(k) for k in SINGLE_THREAD_ENV}
+    os.environ.update(SINGLE_THREAD_ENV)
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def combine(out: str | Path, tasks: list[Task]) -> xr.Dataset:
