@@ -1,6 +1,6 @@
 """The speed figures of the README, measured in one run.
 
-    python benchmarks/speed.py [--time-domain] [--record docs/speed.json]
+    python benchmarks/speed.py [--time-domain] [--study] [--record docs/speed.json]
 
 Prints, for the benchmark span (ice −10°) on one core, with the BLAS thread setting and a
 speed yardstick of this machine measured in the same run (a compiled loop of dependent
@@ -12,7 +12,11 @@ stability sweep with one BLAS thread against the library's default. With ``--rec
 figures are also written as JSON, from which ``tools/docs_numbers.py`` writes the README's
 speed table; ``--time-domain`` prints only the time domain's figures (the real-time factors
 and the turbulent over smooth ratios at 10 ms and 1 ms, with Newton iterations and
-refactorisations per step), and merges them into the record. The other scripts in this
+refactorisations per step), and merges them into the record. Every run also times the
+start-up of two small commands in fresh processes (``icegallop modes benchmark --json``
+and a 1 s ``simulate``: the best of three, the kernels' cache warm); ``--study`` times
+``icegallop benchmark --quick`` and the full study as well (about ten minutes more).
+The other scripts in this
 folder go deeper into each analysis; ``benchmarks/profile_timedomain.md`` is where the time
 of a step goes.
 """
@@ -22,6 +26,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -39,11 +46,52 @@ def timed(fn, repeat: int = 1):
     return best, out
 
 
+#: the small commands whose start-up is timed, with the issue's targets [s]
+STARTUP = {
+    "modes_json_s": (["modes", "benchmark", "--json"], 1.0),
+    "simulate_1_s_s": (["simulate", "benchmark", "--wind", "20", "--duration", "1", "--dt",
+                        "0.01", "--json"], 1.5),
+}
+
+
+def command_wall(args: list[str], repeat: int = 3) -> float:
+    """Best wall time of ``icegallop ARGS`` in a fresh process [s] (its output dropped)."""
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "icegallop.cli", *args, "--quiet"], check=True,
+                       stdout=subprocess.DEVNULL)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def startup(out: dict) -> None:
+    """Time the small commands' start-up into ``out`` and print it."""
+    for key, (args, target) in STARTUP.items():
+        out[key] = command_wall(args)
+        print(f"icegallop {' '.join(args)}: {out[key]:.2f} s wall (target {target:g} s)")
+
+
+def study(out: dict) -> None:
+    """Time the quick and the full benchmark study into ``out`` and print it."""
+    for key, extra, target in (("study_quick_s", ["--quick"], 60.0),
+                               ("study_full_s", [], 240.0)):
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "icegallop.cli", "benchmark", *extra,
+                            "--out", tmp, "--quiet"], check=True, stdout=subprocess.DEVNULL)
+            out[key] = time.perf_counter() - t0
+        print(f"icegallop benchmark {' '.join(extra)}: {out[key]:.0f} s wall on "
+              f"{os.cpu_count()} cores (target {target:g} s)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--record", help="also write the figures to this JSON file")
     ap.add_argument("--time-domain", action="store_true",
                     help="only the time domain's figures (real-time factors, turbulent runs)")
+    ap.add_argument("--study", action="store_true",
+                    help="also time the quick and the full benchmark study")
     args = ap.parse_args()
 
     import icegallop as ig
@@ -63,6 +111,9 @@ def main() -> None:
                  "machine_reference_ns": machine_reference()}
     print(f"BLAS: {out['blas']}; machine reference {out['machine_reference_ns']:.2f} ns per "
           "dependent multiply-add")
+    startup(out)
+    if args.study:
+        study(out)
 
     for dt, duration in ((0.001, 100.0), (0.01, 400.0)):
         wall, run = timed(lambda dt=dt, d=duration: ig.simulate(

@@ -91,6 +91,26 @@ def test_spline_is_periodic_and_smooth():
     assert t.slope(0.0)[1] == pytest.approx(-1.6, rel=1e-3)
 
 
+@pytest.mark.parametrize("n", [2, 3, 9, 72])
+def test_periodic_spline_is_scipys(n):
+    # the tables' own periodic spline against scipy's CubicSpline(bc_type="periodic"), on
+    # uneven knots: the same cyclic system solved two ways, so equal to round-off (1e-12
+    # of the largest coefficient; the knots here are ≥ 1e-3 rad apart)
+    from scipy.interpolate import CubicSpline
+
+    from icegallop.aero.table import periodic_spline
+
+    rng = np.random.default_rng(n)
+    a = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
+    knots = np.r_[a - a[0], 2.0 * np.pi]
+    values = rng.normal(size=(n, 3))
+    coef = periodic_spline(knots, values)
+    for j in range(3):
+        ref = CubicSpline(knots, np.r_[values[:, j], values[0, j]], bc_type="periodic").c.T
+        np.testing.assert_allclose(coef[:, j, :], ref, rtol=0,
+                                   atol=1e-12 * np.abs(ref).max())
+
+
 @pytest.fixture(scope="module")
 def aero_bundle(tmp_path_factory):
     p = tmp_path_factory.mktemp("tab") / "asym.csv"

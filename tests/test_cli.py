@@ -248,3 +248,30 @@ def test_ctrl_c_stops_the_benchmark_within_two_seconds(tmp_path):
     last = err.strip().splitlines()[-1]
     assert last.startswith("icegallop: error: interrupted"), err
     assert not (out / "report.html").exists() and not (out / "summary.json").exists()
+
+
+def test_every_command_is_listed_and_loaded_on_demand():
+    # the group imports a command's module only when the command is asked for: every
+    # module's commands must be in its table (else the command would vanish from the
+    # CLI), and `modes` must not pull in the time domain, xarray or the web app
+    import importlib
+    import pkgutil
+
+    import icegallop.cli as cli
+    from icegallop.cli.group import COMMANDS
+
+    for mod in pkgutil.iter_modules(cli.__path__):
+        importlib.import_module(f"icegallop.cli.{mod.name}")
+    assert set(main.commands) == set(COMMANDS)
+    for name, module in COMMANDS.items():
+        assert main.commands[name].callback.__module__ == f"icegallop.cli.{module}"
+    code = ("import sys, json; from icegallop.cli import main\n"
+            "try:\n    main(['modes', 'benchmark', '--json', '--quiet'])\n"
+            "except SystemExit:\n    pass\n"
+            "heavy = ['icegallop.analysis.timedomain', 'xarray', 'pandas', 'scipy.optimize',"
+            " 'icegallop.app', 'matplotlib']\n"
+            "print(json.dumps([m for m in heavy if m in sys.modules]), file=sys.stderr)\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+    assert json.loads(res.stdout)["modes"], "modes printed no JSON"
+    assert json.loads(res.stderr.strip().splitlines()[-1]) == []

@@ -81,3 +81,16 @@ def test_labels_do_not_depend_on_where_a_sweep_starts(benchmark_line):
     assert lam_alone.keys() == lam_full.keys()
     for label, lam in lam_alone.items():
         assert lam == pytest.approx(lam_full[label], rel=1e-6), label
+
+
+@pytest.mark.parametrize("wind", [12.0, 20.0])
+def test_growth_rates_at_one_speed_are_the_tracked_modes_own(benchmark_line, wind):
+    # the untracked eigenproblem at one speed (what a run's settling estimate uses) is the
+    # tracked analysis's at that speed: the same modes below the cut-off, the same
+    # eigenvalues (one linear system, one solver; 1e-10 of the rates is round-off)
+    from icegallop.analysis.stability import growth_rates
+
+    rates = np.sort(growth_rates(benchmark_line, wind))
+    tracked = np.sort([m.eigenvalues[0].real for m in stability(benchmark_line, [wind],
+                                                                  refine=False).modes])
+    np.testing.assert_allclose(rates, tracked, rtol=0, atol=1e-10)

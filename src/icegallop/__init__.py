@@ -15,17 +15,11 @@ The analyses are imported on first use, so ``import icegallop`` stays quick.
 """
 
 from importlib import import_module
-from importlib.metadata import PackageNotFoundError, version
 
 from icegallop.errors import CaseError, ConvergenceError, IcegallopError, TableError
 from icegallop.io.case import builtin_cases, case_to_toml, load_case, parse_case
 from icegallop.model import Air, Bundle, Conductor, Damping, Fem, Ice, Line, Span, Wind
 from icegallop.results import Diagnostics, Result
-
-try:
-    __version__ = version("icegallop")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0"
 
 #: public name -> module that defines it (imported when first used)
 _LAZY = {
@@ -67,7 +61,20 @@ _LAZY = {
 }
 
 
+def _version() -> str:
+    """The installed package's version (its metadata read on first use, not at import)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("icegallop")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "0.0.0"
+
+
 def __getattr__(name: str):
+    if name == "__version__":
+        globals()[name] = value = _version()
+        return value
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'icegallop' has no attribute {name!r}")
@@ -77,7 +84,7 @@ def __getattr__(name: str):
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+    return sorted(set(globals()) | set(_LAZY) | {"__version__"})
 
 
 __all__ = [

@@ -35,6 +35,45 @@ from icegallop.errors import PlausibilityWarning, TableError
 COLUMNS = ("angle_deg", "cd", "cl", "cm")
 
 
+def periodic_spline(knots: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """The periodic cubic interpolating spline through ``values`` at ``knots``.
+
+    The spline of :class:`scipy.interpolate.CubicSpline` with ``bc_type="periodic"``
+    (twice continuously differentiable, across the seam as well), computed here because
+    importing :mod:`scipy.interpolate` costs more than every table a case reads: the
+    second derivatives ``M`` at the knots solve the cyclic system
+    ``h[i-1] M[i-1] + 2 (h[i-1] + h[i]) M[i] + h[i] M[i+1] = 6 (s[i] - s[i-1])`` (``s`` the
+    chords' slopes), then every interval's cubic follows.
+
+    Parameters
+    ----------
+    knots : ndarray, shape (n + 1,)
+        Increasing; the last is the first plus the period.
+    values : ndarray, shape (n, k)
+        At the first ``n`` knots (the last one's are the first's), ``k`` columns.
+
+    Returns
+    -------
+    ndarray, shape (n, k, 4)
+        On interval ``i`` the coefficients of ``(x − knots[i])**3, **2, **1, **0`` (the
+        rows of :attr:`scipy.interpolate.PPoly.c`, interval by interval).
+    """
+    n = values.shape[0]
+    h = np.diff(knots)
+    y = np.vstack([values, values[:1]])
+    s = np.diff(y, axis=0) / h[:, None]
+    i = np.arange(n)
+    A = np.zeros((n, n))
+    np.add.at(A, (i, i), 2.0 * (h[i - 1] + h))
+    np.add.at(A, (i, (i - 1) % n), h[i - 1])
+    np.add.at(A, (i, (i + 1) % n), h)
+    M = np.linalg.solve(A, 6.0 * (s - s[i - 1]))
+    M1 = M[(i + 1) % n]
+    hh = h[:, None]
+    return np.stack([(M1 - M) / (6.0 * hh), 0.5 * M, s - hh * (2.0 * M + M1) / 6.0,
+                     y[:-1]], axis=-1)
+
+
 @dataclass(frozen=True, eq=False)
 class CoefficientTable:
     """A periodic table of ``(C_D, C_L, C_M)`` against the angle of attack.
@@ -149,13 +188,8 @@ class CoefficientTable:
             i = int(np.flatnonzero(cols["cd"] < 0.0)[0])
             raise TableError(name, f"negative drag cd = {cols['cd'][i]:g} at {a[i]:g} deg "
                                    f"({word} {where[i]})")
-        from scipy.interpolate import CubicSpline  # here: importing scipy takes a second
-
         knots = np.radians(np.r_[a, a[0] + 360.0])
-        coef = np.empty((a.size, 3, 4))
-        for j, key in enumerate(("cd", "cl", "cm")):
-            spline = CubicSpline(knots, np.r_[cols[key], cols[key][0]], bc_type="periodic")
-            coef[:, j, :] = spline.c.T
+        coef = periodic_spline(knots, np.stack([cols[k] for k in ("cd", "cl", "cm")], 1))
         for arr in (a, knots, coef, *cols.values()):
             arr.setflags(write=False)
         return cls(name=name, angle_deg=a, knots=knots, coef=coef, **cols)

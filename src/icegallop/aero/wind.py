@@ -35,16 +35,14 @@ from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
-import scipy.fft
 from numba import njit
-from scipy.special import gamma
 
 from icegallop.errors import CaseError
 from icegallop.model.line import MAX_WIND, Turbulence, Wind
 
 #: Constant of the von Kármán spectra, ``4π Γ(1/3)² / Γ(5/6)² = 70.78`` (70.8 in most
 #: texts): with it the spectra integrate to ``σ²`` exactly and ``L`` is the integral scale.
-VON_KARMAN_K = 4.0 * math.pi * (gamma(1.0 / 3.0) / gamma(5.0 / 6.0)) ** 2
+VON_KARMAN_K = 4.0 * math.pi * (math.gamma(1.0 / 3.0) / math.gamma(5.0 / 6.0)) ** 2
 
 #: Default time step of a synthesised field [s]: Nyquist frequency 10 Hz, five times the
 #: highest mode of the benchmark's damping fit (2 Hz).
@@ -533,6 +531,8 @@ def _time(key: str, value: float) -> float:
 
 def _table_rows(duration: float, dt: float) -> int:
     """Samples per period: at least ``duration / dt``, even, and fast for the FFT."""
+    import scipy.fft  # here: a turbulent field needs it, a smooth run does not
+
     m = max(2, math.ceil(duration / dt - 1e-9))
     m = scipy.fft.next_fast_len(m, real=True)
     while m % 2:
@@ -676,6 +676,8 @@ def synthesize(wind: Wind, speed: float, positions: np.ndarray, duration: float,
         S = point_spectrum(f[None, :], sigma, length_scale, U[:, None], turb.spectrum, name)
         coef = np.zeros((n, m // 2 + 1), dtype=complex)
         coef[:, 1:m // 2] = (m * np.sqrt(0.5 * S / period)) * z
+        import scipy.fft
+
         series = scipy.fft.irfft(coef, n=m, axis=1)
         table = np.empty((m + 1, n), dtype=np.float32)
         table[:m] = series.T

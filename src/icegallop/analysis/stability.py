@@ -30,7 +30,6 @@ import numpy as np
 import scipy.linalg as sl
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
-from scipy.optimize import linear_sum_assignment
 
 from icegallop import interrupt
 from icegallop.analysis.linear import LinearSystem, linearise
@@ -436,6 +435,8 @@ def _assign(prev_lam: np.ndarray, prev: np.ndarray, cm: ComplexModes, M0,
     mac = _mac(prev, cm.shapes, M0)
     rel = np.abs(lam[None, :] - prev_lam[:, None]) / np.maximum(np.abs(prev_lam)[:, None],
                                                                 1e-12)
+    from scipy.optimize import linear_sum_assignment  # here: a 0.2 s import
+
     rows, cols = linear_sum_assignment((1.0 - mac) + (rel if fine else 0.0))
     chosen = cols[np.argsort(rows)]
     real = np.abs(lam.imag) <= 1e-9 * np.abs(lam)
@@ -619,6 +620,41 @@ def _track(model: Model, static: StaticWindResult, max_frequency, count, method,
     return StabilityResult(case=model.name, speeds=speeds, modes=modes, static=static,
                            shapes=shapes, method=method, onsets=onsets, brackets=records,
                            diagnostics=diag)
+
+
+def growth_rates(line, wind: float, state: np.ndarray | None = None, *,
+                 max_frequency: float | None = None) -> np.ndarray:
+    """The growth rates of the complex modes at one wind speed, not tracked from no wind.
+
+    The modes below ``max_frequency`` (as many as the modal analysis finds below it without
+    wind, as :func:`stability` tracks) of the system linearised about the static state at
+    ``wind``: one static solve and one eigenproblem, where :func:`stability` follows every
+    mode from no wind to name it. What a growth estimate needs (the least stable rate, how
+    many grow), not which mode is which.
+
+    Parameters
+    ----------
+    line : Line, SectionLine or Model
+    wind : float
+        [m/s].
+    state : ndarray, shape (n, 6), optional
+        The static state at ``wind`` if already solved.
+    max_frequency : float, optional
+        [Hz] (default: the model's modal cut-off).
+
+    Returns
+    -------
+    ndarray, shape (k,)
+        ``Re λ`` of the ``k`` modes [1/s], lowest frequency first.
+    """
+    model = as_model(line)
+    cutoff = model.modal_cutoff_hz if max_frequency is None else max_frequency
+    with blas_threads(model.n_free):
+        if state is None:
+            state, _ = solve_wind_state(model, wind)
+        n = max(1, int(np.sum(modal_analysis(model, count=60).frequency_hz < cutoff)))
+        cm = complex_modes(linearise(model, state, wind), model.free, n)
+    return cm.eigenvalues[:n].real.copy()
 
 
 def refine_onsets(stab: StabilityResult, labels) -> StabilityResult:

@@ -1084,11 +1084,11 @@ def settling_estimate(line, run: SimulationResult, structure=None) -> dict:
     dict
         ``growth_rate_per_s``, ``time_constant_s``, ``needed_duration_s``, ``advice``.
     """
-    from icegallop.analysis.stability import stability
+    from icegallop.analysis.stability import growth_rates
 
-    stab = stability(as_model(line, structure), [run.wind], refine=False)
-    sigma = float(max(m.eigenvalues[0].real for m in stab.modes))
-    unstable = sum(1 for m in stab.modes if m.eigenvalues[0].real > 0)
+    rates = growth_rates(as_model(line, structure), run.wind, run.static_state)
+    sigma = float(rates.max())
+    unstable = int(np.sum(rates > 0.0))
     tail = run.settings.tail
     out = {"growth_rate_per_s": sigma, "time_constant_s": 1.0 / abs(sigma) if sigma else None,
            "unstable_modes": unstable}

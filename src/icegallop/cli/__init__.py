@@ -8,21 +8,6 @@ stops at once with one line and status 130. Output files (``--out``, ``--plot``)
 checked before anything is computed.
 """
 
-from icegallop.cli import (  # noqa: F401 (each module adds its commands to the group)
-    app,
-    benchmark,
-    clearance,
-    design,
-    energy,
-    info,
-    modes,
-    orbits,
-    report,
-    simulate,
-    stability,
-    static,
-    sweep,
-)
 from icegallop.cli.group import main
 
 __all__ = ["main"]

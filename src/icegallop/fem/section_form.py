@@ -31,7 +31,6 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import brentq
 
 from icegallop import bounds
 from icegallop.conventions import NODE_DOFS, RY, RZ
@@ -234,6 +233,8 @@ def _stringing_tension(span: Span, key: str, x: np.ndarray, ea: float, m: float,
     lo, hi = 0.2 * h0, 5.0 * h0
     if miss(lo) * miss(hi) > 0.0:
         raise CaseError(f"{key}.sag", f"no tension gives a sag of {sag:g} m for this conductor")
+    from scipy.optimize import brentq  # here: a 0.2 s import
+
     return float(brentq(miss, lo, hi, xtol=1e-10 * h0, rtol=1e-14))
 
 

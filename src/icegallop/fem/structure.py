@@ -22,7 +22,6 @@ from dataclasses import dataclass, replace
 from functools import cached_property, lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
 from icegallop.conventions import NODE_DOFS, RY, RZ, STANDARD_GRAVITY
 from icegallop.errors import CaseError, PlausibilityWarning
@@ -446,6 +445,8 @@ def _tension_for_sag(conductor, span, fem, mass_per_length: float, sag: float,
 
     if miss(lo) * miss(hi) > 0.0:
         raise CaseError("span.sag", f"no tension gives a sag of {sag:g} m for this conductor")
+    from scipy.optimize import brentq  # here: scipy.optimize takes 0.2 s to import
+
     return float(brentq(miss, lo, hi, xtol=1e-10 * h0, rtol=1e-14))
 
 

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import xarray as xr
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 #: unit of a result key, by its suffix (the names carry their units)
 _SUFFIX_UNITS = (("_m_s", "m/s"), ("_deg", "deg"), ("_hz", "Hz"), ("_m", "m"), ("_n", "N"),
@@ -31,6 +35,8 @@ def station_dataset(speeds, stations: dict[str, dict[str, np.ndarray]]) -> xr.Da
     stations : dict
         ``{station: {key: array (m,)}}``, the same keys at every station.
     """
+    import xarray as xr  # here: xarray (and pandas) take 0.4 s to import
+
     names = list(stations)
     keys = list(next(iter(stations.values())))
     data = {k: (("station", "speed"), np.array([stations[s][k] for s in names]),
