@@ -94,8 +94,8 @@ def test_spline_is_periodic_and_smooth():
 @pytest.mark.parametrize("n", [2, 3, 9, 72])
 def test_periodic_spline_is_scipys(n):
     # the tables' own periodic spline against scipy's CubicSpline(bc_type="periodic"), on
-    # uneven knots: the same cyclic system solved two ways, so equal to round-off (1e-12
-    # of the largest coefficient; the knots here are ≥ 1e-3 rad apart)
+    # uneven knots: the same arithmetic step for step, so bit for bit (a round-off change
+    # in the force law would move an unsettled run's amplitudes)
     from scipy.interpolate import CubicSpline
 
     from icegallop.aero.table import periodic_spline
@@ -107,8 +107,7 @@ def test_periodic_spline_is_scipys(n):
     coef = periodic_spline(knots, values)
     for j in range(3):
         ref = CubicSpline(knots, np.r_[values[:, j], values[0, j]], bc_type="periodic").c.T
-        np.testing.assert_allclose(coef[:, j, :], ref, rtol=0,
-                                   atol=1e-12 * np.abs(ref).max())
+        np.testing.assert_array_equal(coef[:, j, :], ref)
 
 
 @pytest.fixture(scope="module")

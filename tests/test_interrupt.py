@@ -88,3 +88,35 @@ def test_a_command_stuck_in_c_code_is_ended_by_the_watchdog(tmp_path):
     assert err.strip().splitlines() == ["icegallop: error: interrupted (nothing unfinished "
                                         "was written)"], err
     assert interrupt.HARD_STOP - 0.2 < took < interrupt.HARD_STOP + 1.0, took
+
+
+def test_a_worker_ends_itself_when_its_parent_is_killed():
+    # a study killed outright (SIGKILL: no handler runs, its workers are not stopped)
+    # must not leave its workers computing: each ends within its poll (1 s) of the parent
+    import subprocess
+    import sys
+
+    code = ("import os, sys, time\n"
+            "from icegallop.study.pool import worker_pool\n"
+            "with worker_pool(1) as pool:\n"
+            "    print(pool.submit(os.getpid).result(), flush=True)\n"
+            "    pool.submit(time.sleep, 120)\n"
+            "    time.sleep(120)\n")
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        worker = int(parent.stdout.readline())
+        os.kill(worker, 0)  # running
+        parent.kill()
+        parent.wait(10)
+        end = time.monotonic() + 10.0  # the poll, and a loaded machine's scheduling
+        while time.monotonic() < end:
+            try:
+                os.kill(worker, 0)
+            except ProcessLookupError:
+                break
+            time.sleep(0.1)
+        else:
+            os.kill(worker, signal.SIGKILL)
+            pytest.fail("the worker outlived its killed parent by 10 s")
+    finally:
+        parent.kill()

@@ -332,3 +332,29 @@ def test_orbits_command(line, tmp_path):
     assert r.exit_code == 1 and "no periodic orbit found at 1 m/s" in r.output
     r = CliRunner().invoke(main, ["orbits", str(case), "--wind", "2", "--speeds", "1:2:0.5"])
     assert r.exit_code == 2 and "--wind" in r.output
+
+
+def test_merged_branches_are_numbered_as_one_call(branch):
+    # the study follows each Hopf point's branch in its own process and merges them: the
+    # branches in order, the second's bifurcations renumbered after the first's branches,
+    # the Hopf points and failures listed together, the counters summed, the message that
+    # of one call following both (a single call shares its cached flows between the
+    # branches, so its points agree with separate calls to the corrector's tolerance, not
+    # bit for bit)
+    import dataclasses
+
+    other = dataclasses.replace(branch, failures=[("3-loop vertical", "did not start")])
+    merged = P.merge_branches([branch, other])
+    assert merged.branches == branch.branches + other.branches
+    n = len(branch.branches)
+    assert [b.branch for b in merged.bifurcations] == (
+        [b.branch for b in branch.bifurcations] + [b.branch + n for b in other.bifurcations])
+    assert merged.hopf == branch.hopf + other.hopf
+    assert merged.failures == other.failures
+    assert merged.diagnostics.converged == (branch.diagnostics.converged
+                                            and other.diagnostics.converged)
+    assert merged.diagnostics.counters["points"] == 2 * branch.diagnostics.counters["points"]
+    assert merged.diagnostics.message.startswith(f"{2 * n} branches from "
+                                                 f"{2 * len(branch.hopf)} Hopf points")
+    with pytest.raises(ValueError, match="speed ranges"):
+        P.merge_branches([branch, dataclasses.replace(branch, speed_range=(0.0, 1.0))])

@@ -38,17 +38,16 @@ COLUMNS = ("angle_deg", "cd", "cl", "cm")
 def periodic_spline(knots: np.ndarray, values: np.ndarray) -> np.ndarray:
     """The periodic cubic interpolating spline through ``values`` at ``knots``.
 
-    The spline of :class:`scipy.interpolate.CubicSpline` with ``bc_type="periodic"``
-    (twice continuously differentiable, across the seam as well), computed here because
-    importing :mod:`scipy.interpolate` costs more than every table a case reads: the
-    second derivatives ``M`` at the knots solve the cyclic system
-    ``h[i-1] M[i-1] + 2 (h[i-1] + h[i]) M[i] + h[i] M[i+1] = 6 (s[i] - s[i-1])`` (``s`` the
-    chords' slopes), then every interval's cubic follows.
+    The spline of :class:`scipy.interpolate.CubicSpline` with ``bc_type="periodic"``,
+    computed with its own arithmetic, step for step (the knots' slopes from the condensed
+    cyclic tridiagonal system by :func:`scipy.linalg.solve_banded`, then the cubic Hermite
+    coefficients), so that the coefficients are scipy's bit for bit — here because
+    importing :mod:`scipy.interpolate` costs more than every table a case reads.
 
     Parameters
     ----------
     knots : ndarray, shape (n + 1,)
-        Increasing; the last is the first plus the period.
+        Increasing; the last is the first plus the period (n ≥ 2).
     values : ndarray, shape (n, k)
         At the first ``n`` knots (the last one's are the first's), ``k`` columns.
 
@@ -58,20 +57,63 @@ def periodic_spline(knots: np.ndarray, values: np.ndarray) -> np.ndarray:
         On interval ``i`` the coefficients of ``(x − knots[i])**3, **2, **1, **0`` (the
         rows of :attr:`scipy.interpolate.PPoly.c`, interval by interval).
     """
-    n = values.shape[0]
-    h = np.diff(knots)
-    y = np.vstack([values, values[:1]])
-    s = np.diff(y, axis=0) / h[:, None]
-    i = np.arange(n)
-    A = np.zeros((n, n))
-    np.add.at(A, (i, i), 2.0 * (h[i - 1] + h))
-    np.add.at(A, (i, (i - 1) % n), h[i - 1])
-    np.add.at(A, (i, (i + 1) % n), h)
-    M = np.linalg.solve(A, 6.0 * (s - s[i - 1]))
-    M1 = M[(i + 1) % n]
-    hh = h[:, None]
-    return np.stack([(M1 - M) / (6.0 * hh), 0.5 * M, s - hh * (2.0 * M + M1) / 6.0,
-                     y[:-1]], axis=-1)
+    from scipy.linalg import solve_banded
+
+    x = np.asarray(knots, dtype=float)
+    dx = np.diff(x)
+    out = np.empty((values.shape[0], values.shape[1], 4))
+    for j in range(values.shape[1]):
+        y = np.r_[values[:, j], values[0, j]]
+        slope = np.diff(y) / dx
+        s = _periodic_slopes(x, dx, slope, solve_banded)
+        t = (s[:-1] + s[1:] - 2 * slope) / dx
+        out[:, j, 0] = t / dx
+        out[:, j, 1] = (slope - s[:-1]) / dx - t
+        out[:, j, 2] = s[:-1]
+        out[:, j, 3] = y[:-1]
+    return out
+
+
+def _periodic_slopes(x, dx, slope, solve_banded) -> np.ndarray:
+    """The spline's first derivatives at the knots, as scipy's periodic CubicSpline."""
+    n = x.size
+    if n == 2:  # one interval of a periodic function: a constant
+        return np.full(n, slope[0])
+    if n == 3:
+        t = (slope / dx).sum(0) / (1.0 / dx).sum(0)
+        return np.full(n, t)
+    A = np.zeros((3, n))
+    b = np.empty(n)
+    A[1, 1:-1] = 2 * (dx[:-1] + dx[1:])
+    A[0, 2:] = dx[:-1]
+    A[-1, :-2] = dx[1:]
+    b[1:-1] = 3 * (dx[1:] * slope[:-1] + dx[:-1] * slope[1:])
+    A = A[:, 0:-1]
+    A[1, 0] = 2 * (dx[-1] + dx[0])
+    A[0, 1] = dx[-1]
+    b = b[:-1]
+    a_m1_0, a_m1_m2 = dx[-2], dx[-1]
+    a_m1_m1 = 2 * (dx[-1] + dx[-2])
+    a_m2_m1, a_0_m1 = dx[-3], dx[0]
+    b[0] = 3 * (dx[0] * slope[-1] + dx[-1] * slope[0])
+    b[-1] = 3 * (dx[-1] * slope[-2] + dx[-2] * slope[-1])
+    Ac = A[:, :-1]
+    b1 = b[:-1]
+    b2 = np.zeros_like(b1)
+    b2[0] = -a_0_m1
+    b2[-1] = -a_m2_m1
+    m = b1.shape[0]
+    s1 = solve_banded((1, 1), Ac, b1.reshape(m, -1), overwrite_ab=False, overwrite_b=False,
+                      check_finite=False).reshape(b1.shape)
+    s2 = solve_banded((1, 1), Ac, b2.reshape(m, -1), overwrite_ab=False, overwrite_b=False,
+                      check_finite=False).reshape(b2.shape)
+    s_m1 = ((b[-1] - a_m1_0 * s1[0] - a_m1_m2 * s1[-1])
+            / (a_m1_m1 + a_m1_0 * s2[0] + a_m1_m2 * s2[-1]))
+    s = np.empty(n)
+    s[:-2] = s1 + s_m1 * s2
+    s[-2] = s_m1
+    s[-1] = s[0]
+    return s
 
 
 @dataclass(frozen=True, eq=False)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime
+import os
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -30,6 +31,7 @@ from icegallop.analysis.periodic import (
     ContinuationSettings,
     OrbitSettings,
     hopf_points,
+    merge_branches,
     orbit_branches,
     periodic_orbits,
 )
@@ -39,6 +41,7 @@ from icegallop.analysis.timedomain import SimulationSettings
 from icegallop.io.atomic import write_json_atomic
 from icegallop.io.case import load_case
 from icegallop.study import paper
+from icegallop.study.pool import as_finished, worker_pool
 from icegallop.study.sweep import Sweep, run_sweep
 
 CASES = ("benchmark", "benchmark-plus10")
@@ -191,14 +194,14 @@ def run_benchmark(out: str | Path, *, quick: bool = False, workers: int | None =
     stop = threading.Event()
     runs = threading.Thread(target=_simulations, daemon=True,
                             args=(lines, plan, out, workers, scheduler, say, sims, stop))
-    # modes; per case static, stability, energy, orbits (and branches); the time-domain
-    # runs' end; the summary and report
-    phases = 3 + len(CASES) * (4 + (1 if plan.branches else 0))
+    # modes; per case static and stability; the energy method, orbits and branches (in
+    # workers); the time-domain runs' end; the summary and report
+    phases = 4 + len(CASES) * 2
     with shown, _progress.task(f"benchmark study ({'quick' if quick else 'full'})",
                                total=phases, unit="phases") as top:
         runs.start()
         try:
-            results, grav, modes = _analyses(lines, plan, top, say)
+            results, grav, modes = _analyses(lines, plan, top, say, workers, stop)
             with _phase(top, "time-domain runs (the workers)"):
                 while runs.is_alive():  # waiting, but still answering Ctrl-C at once
                     runs.join(0.2)
@@ -234,15 +237,19 @@ def _phase(top: _progress.Task, what: str) -> Iterator[_progress.Task]:
 
 
 def _analyses(lines: dict, plan: BenchmarkPlan, top: _progress.Task,
-              say: Callable[[str], None]) -> tuple[dict, object, object]:
-    """The analyses of the main process, phase by phase: modes, then per case static,
-    stability, energy, orbits at 20 m/s and their branches."""
+              say: Callable[[str], None], workers: int | None = None,
+              stop: threading.Event | None = None) -> tuple[dict, object, object]:
+    """The analyses beside the time-domain runs: in this process the modes and, per case,
+    the static states and the stability; then, in worker processes, every case's energy
+    method, periodic orbits at 20 m/s and each of its orbit branches (independent of one
+    another, the longest first)."""
     base = lines["benchmark"]
     with _phase(top, "modes without wind (Table 4)"):
         grav = gravity_equilibrium(base)
         modes = modal_analysis(base, count=12)
     say("modes without wind (Table 4) done")
     results: dict[str, dict] = {}
+    calls: list[tuple[str, str, str | None]] = []
     for case, line in lines.items():
         with _phase(top, f"{case}: static states at {len(plan.speeds)} speeds"):
             st = static_wind(line, plan.speeds)
@@ -251,29 +258,61 @@ def _analyses(lines: dict, plan: BenchmarkPlan, top: _progress.Task,
             stab = stability(line, static=st)
         say(f"{case}: stability done (onset {stab.onset_speed:.2f} m/s)"
             if stab.onset_speed is not None else f"{case}: stability done (stable)")
-        with _phase(top, f"{case}: energy method"):
-            en = energy_balance(line, static=st, verdict=plan.verdict_speeds or True,
-                                onset=stab)
-        say(f"{case}: energy method done ({en.diagnostics.message})")
-        with _phase(top, f"{case}: periodic orbits at 20 m/s"):
-            orbits = periodic_orbits(line, 20.0, plan.orbit_starts,
-                                     simulation=SimulationSettings(duration=300.0, dt=0.01))
-        say(f"{case}: periodic orbits at 20 m/s done ({orbits.diagnostics.message})")
-        branches = None
-        if plan.branches:
-            with _phase(top, f"{case}: orbit branches"):
-                if stab.onset_speed is not None:
-                    span = (stab.onset_speed - 0.5, 20.0)
-                    hopf = hopf_points(line, span, stab=stab)
-                    branches = orbit_branches(line, span,
-                                              modes=[h.label for h in hopf[:plan.branches]],
-                                              stab=stab, settings=OrbitSettings(dt=BRANCH_DT),
-                                              continuation=BRANCH_CONTINUATION)
-            if branches is not None:
-                say(f"{case}: orbit branches done ({branches.diagnostics.message})")
-        results[case] = {"line": line, "static": st, "stability": stab, "energy": en,
-                         "orbits": orbits, "branches": branches}
+        results[case] = {"line": line, "static": st, "stability": stab, "branches": None}
+        if plan.branches and stab.onset_speed is not None:
+            hopf = hopf_points(line, _branch_range(stab), stab=stab)
+            calls += [(case, "branch", h.label) for h in hopf[:plan.branches]]
+        calls += [(case, "orbits", None), (case, "energy", None)]
+    calls.sort(key=lambda c: ("branch", "orbits", "energy").index(c[1]))  # longest first
+    found: dict[str, dict[str, list]] = {case: {"branch": []} for case in lines}
+    n = min(workers or os.cpu_count() or 1, len(calls))
+    with _phase(top, f"energy method, orbits and branches ({len(calls)} analyses on "
+                     f"{n} processes)") as bar, worker_pool(n) as pool:
+        bar.total = len(calls)
+        todo = [(_case_analysis, (case, kind, label, plan, results[case]["static"],
+                                  results[case]["stability"]))
+                for case, kind, label in calls]
+        for i, res in as_finished(pool, todo, stop):
+            case, kind, label = calls[i]
+            say(f"{case}: {_WHAT[kind]}{f' of {label}' if label else ''} done "
+                f"({res.diagnostics.message})")
+            if kind == "branch":
+                found[case]["branch"].append((label, res))
+            else:
+                found[case][kind] = res
+            bar.advance()
+    for case, r in results.items():
+        r["energy"], r["orbits"] = found[case]["energy"], found[case]["orbits"]
+        got = dict(found[case]["branch"])
+        labels = [label for c, kind, label in calls if c == case and kind == "branch"]
+        if labels:  # in the order of their Hopf points, as one call would give them
+            r["branches"] = merge_branches([got[label] for label in labels])
     return results, grav, modes
+
+
+#: what each worker's analysis is, in the log
+_WHAT = {"energy": "energy method", "orbits": "periodic orbits at 20 m/s",
+         "branch": "orbit branch"}
+
+
+def _branch_range(stab) -> tuple[float, float]:
+    """The speeds the branches are followed over: from just below the onset to 20 m/s."""
+    return (stab.onset_speed - 0.5, 20.0)
+
+
+def _case_analysis(case: str, kind: str, label: str | None, plan: BenchmarkPlan,
+                   static, stab):
+    """One of a case's analyses, in a worker process (the line read from its name)."""
+    line = load_case(case)
+    if kind == "energy":
+        return energy_balance(line, static=static, verdict=plan.verdict_speeds or True,
+                              onset=stab)
+    if kind == "orbits":
+        return periodic_orbits(line, 20.0, plan.orbit_starts,
+                               simulation=SimulationSettings(duration=300.0, dt=0.01))
+    return orbit_branches(line, _branch_range(stab), modes=[label], stab=stab,
+                          settings=OrbitSettings(dt=BRANCH_DT),
+                          continuation=BRANCH_CONTINUATION)
 
 
 def _keep_note(out: Path) -> None:

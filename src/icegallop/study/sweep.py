@@ -25,13 +25,10 @@ import contextlib
 import dataclasses
 import hashlib
 import json
-import multiprocessing
 import os
-import signal
 import threading
 import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -47,6 +44,13 @@ from icegallop.io.atomic import write_json_atomic, write_netcdf_atomic
 from icegallop.io.case import case_to_toml, parse_case_text
 from icegallop.model.line import Line, Wind
 from icegallop.study import ANALYSES
+from icegallop.study.pool import (
+    as_finished,
+    check_stop,
+    ignore_sigint,
+    single_threaded_blas,
+    worker_pool,
+)
 from icegallop.study.registry import REGISTRY
 
 
@@ -395,13 +399,6 @@ def run_sweep(sweep: Sweep, out: str | Path, *, scheduler: str | None = None,
                        wall_time_s=time.perf_counter() - t0)
 
 
-def _check(stop: threading.Event | None) -> None:
-    """Ctrl-C, or another thread's stop: a ``KeyboardInterrupt`` here."""
-    interrupt.check()
-    if stop is not None and stop.is_set():
-        raise KeyboardInterrupt
-
-
 def _execute(tasks: list[Task], case_text: str, settings: dict, scheduler: str | None,
              workers: int | None, stop: threading.Event | None = None
              ) -> Iterable[tuple[Task, xr.Dataset]]:
@@ -411,37 +408,14 @@ def _execute(tasks: list[Task], case_text: str, settings: dict, scheduler: str |
         yield from _execute_dask(tasks, case_text, settings, scheduler, stop)
         return
     n = min(workers or os.cpu_count() or 1, len(tasks))
-    with _single_threaded_blas():
-        pool = ProcessPoolExecutor(max_workers=n, initializer=_ignore_sigint,
-                                   mp_context=multiprocessing.get_context("spawn"))
-    futures = {pool.submit(run_task, t, case_text, settings): t for t in tasks}
-    pending = set(futures)
-    try:
-        while pending:
-            _check(stop)
-            finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                yield futures[fut], fut.result()
-    except BaseException:
-        # Ctrl-C, a failed case, or the caller stopped: stop at once, do not compute the
-        # queued cases (the finished ones are already written). The workers are killed and
-        # the pool's manager marks the queued cases as failed; cancelling them as well would
-        # race with it (CPython's executor then raises InvalidStateError in its thread).
-        for proc in list(getattr(pool, "_processes", {}).values()):
-            proc.terminate()
-        pool.shutdown(wait=False)
-        # the pool's manager thread sees its workers die and ends; waiting for it here
-        # (briefly) keeps the interpreter's exit from writing to its closed pipe
-        manager = getattr(pool, "_executor_manager_thread", None)
-        if manager is not None:
-            manager.join(2.0)
-        raise
-    pool.shutdown(wait=True)
+    with worker_pool(n) as pool:
+        for i, result in as_finished(pool, [(run_task, (t, case_text, settings))
+                                            for t in tasks], stop):
+            yield tasks[i], result
 
 
-def _ignore_sigint() -> None:
-    """Workers leave Ctrl-C to the parent, which stops them (no half-hearted clean-up)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+_ignore_sigint = ignore_sigint  # the names the device search imports
+_single_threaded_blas = single_threaded_blas
 
 
 #: seconds to wait for a Dask scheduler to answer
@@ -456,7 +430,7 @@ def _execute_dask(tasks: list[Task], case_text: str, settings: dict, scheduler: 
     futures = {client.submit(run_task, t, case_text, settings, pure=False): t for t in tasks}
     try:
         for fut in dask_completed(futures, loop=client.loop):
-            _check(stop)
+            check_stop(stop)
             yield futures[fut], fut.result()
     except BaseException:
         client.cancel(list(futures))
@@ -537,32 +511,6 @@ def _probe(address: str) -> str:
 
     with concurrent.futures.ThreadPoolExecutor(1) as pool:
         return pool.submit(asyncio.run, ask()).result()
-
-
-#: what Dask's worker processes set: one BLAS/OpenMP thread per process
-SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-                     "MKL_NUM_THREADS": "1"}
-
-
-@contextlib.contextmanager
-def _single_threaded_blas():
-    """Start local workers as Dask starts its own: fresh processes, one BLAS thread each.
-
-    Processes on every core do not oversubscribe them with BLAS threads, and the round-off
-    of threaded linear algebra (static solve, eigenvalues) is that of a Dask worker, so a
-    local sweep and a cluster sweep give the same numbers bit for bit. The variables only
-    take effect in spawned processes (BLAS reads them when it loads).
-    """
-    saved = {k: os.environ.get(k) for k in SINGLE_THREAD_ENV}
-    os.environ.update(SINGLE_THREAD_ENV)
-    try:
-        yield
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 def combine(out: str | Path, tasks: list[Task]) -> xr.Dataset:

@@ -27,6 +27,7 @@ from icegallop.analysis.periodic.continuation import (
     HopfPoint,
     follow_orbit,
     hopf_points,
+    merge_branches,
     orbit_branches,
 )
 from icegallop.analysis.periodic.dissipation import Dissipation, orbit_dissipation
@@ -37,5 +38,6 @@ from icegallop.analysis.periodic.shooting import OrbitSettings
 
 __all__ = ["Bifurcation", "Branch", "BranchPoint", "BranchResult", "ContinuationSettings",
            "CycleMultipliers", "Dissipation", "HopfPoint", "OrbitSettings", "OrbitsResult",
-           "PeriodicOrbit", "cycle_floquet", "follow_orbit", "hopf_points", "orbit_branches",
+           "PeriodicOrbit", "cycle_floquet", "follow_orbit", "hopf_points", "merge_branches",
+           "orbit_branches",
            "orbit_dissipation", "periodic_orbit", "periodic_orbits"]

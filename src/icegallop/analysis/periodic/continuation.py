@@ -19,7 +19,7 @@ Continuation
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -726,13 +726,53 @@ def orbit_branches(line, speeds, *, modes=None, settings: OrbitSettings | None =
             bifs += _bifurcations(len(branches), b, ys)
             branches.append(b)
             bar.advance()
-    msg = (f"{len(branches)} branches from {len(hopf)} Hopf points in "
-           f"[{lo:g}, {hi:g}] m/s, {len(bifs)} bifurcations")
-    diag = ctx.diagnostics(not failures, msg, branches=len(branches),
-                           points=sum(len(b.points) for b in branches))
+    diag = ctx.diagnostics(not failures, _message(branches, hopf, (lo, hi), bifs),
+                           branches=len(branches), points=sum(len(b.points) for b in branches))
     return BranchResult(case=ctx.model.name, speed_range=(lo, hi), hopf=hopf,
                         branches=branches, bifurcations=bifs, failures=failures,
                         diagnostics=diag, model=ctx.model)
+
+
+def _message(branches, hopf, speeds: tuple[float, float], bifs) -> str:
+    return (f"{len(branches)} branches from {len(hopf)} Hopf points in "
+            f"[{speeds[0]:g}, {speeds[1]:g}] m/s, {len(bifs)} bifurcations")
+
+
+def merge_branches(results: list[BranchResult]) -> BranchResult:
+    """One result from several :func:`orbit_branches` calls over the same speed range
+    (e.g. one per Hopf point, run in parallel): what a single call following all their
+    Hopf points in that order gives — the branches numbered in order, their bifurcations
+    renumbered, the failures and Hopf points listed together, the cost counters summed.
+
+    Parameters
+    ----------
+    results : list of BranchResult
+        Of the same model and speed range.
+
+    Returns
+    -------
+    BranchResult
+    """
+    if not results:
+        raise ValueError("no branch results to merge")
+    first = results[0]
+    if any(r.speed_range != first.speed_range for r in results):
+        raise ValueError("branch results over different speed ranges cannot be merged")
+    branches, bifs, failures, hopf = [], [], [], []
+    counters: dict = {}
+    for r in results:
+        bifs += [replace(b, branch=b.branch + len(branches)) for b in r.bifurcations]
+        branches += r.branches
+        failures += r.failures
+        hopf += r.hopf
+        for k, v in r.diagnostics.counters.items():
+            counters[k] = counters.get(k, 0) + v if isinstance(v, int | float) else v
+    diag = Diagnostics(converged=all(r.diagnostics.converged for r in results),
+                       message=_message(branches, hopf, first.speed_range, bifs),
+                       counters=counters)
+    return BranchResult(case=first.case, speed_range=first.speed_range, hopf=hopf,
+                        branches=branches, bifurcations=bifs, failures=failures,
+                        diagnostics=diag, model=first.model)
 
 
 def hopf_orbit(ctx: Context, wind: float, mode: str | None,
