@@ -22,22 +22,38 @@ from icegallop.cli.group import main
 from icegallop.io.options import parse_speeds
 
 
-def _bounds(text: str | None, option: str, default: tuple[float, float]) -> tuple[float, float]:
+def _bounds(text: str | None, option: str) -> tuple[float, float] | None:
+    """``LOW:HIGH``, or one value ``V`` (fixed: ``V:V``); None when not given."""
     if text is None:
-        return default
+        return None
     from icegallop.errors import CaseError
 
     try:
-        lo, hi = (float(v) for v in text.split(":"))
+        values = [float(v) for v in text.split(":")]
     except ValueError:
-        raise CaseError(option, f"must be LOW:HIGH, got {text!r}") from None
-    return lo, hi
+        values = []
+    if len(values) not in (1, 2):
+        raise CaseError(option, f"must be LOW:HIGH or one value, got {text!r}")
+    return values[0], values[-1]
+
+
+def _table(text: str | None) -> str | None:
+    """A built-in table's name, or a CSV path made absolute (the workers may run
+    elsewhere)."""
+    if text is None:
+        return None
+    from icegallop.io.common import resolve_tables
+
+    return resolve_tables(text, Path.cwd())
 
 
 @main.command(epilog=TERMS)
 @CASE
-@click.option("--device", type=click.Choice(["pendulum", "mass"]), default="pendulum",
-              show_default=True, help="What to place: detuning pendulums or added masses.")
+@click.option("--device", type=click.Choice(["pendulum", "mass", "interphase", "spoiler"]),
+              default="pendulum", show_default=True,
+              help="What to place: detuning pendulums, added masses, interphase spacers "
+                   "(a circuit: where and between which adjacent phases) or air-flow "
+                   "spoilers (where they start and how long; --coefficients).")
 @click.option("--count", type=int, default=1, show_default=True, help="How many devices.")
 @click.option("--objective", type=click.Choice(["onset", "amplitude", "clearance"]),
               default="onset", show_default=True,
@@ -47,10 +63,19 @@ def _bounds(text: str | None, option: str, default: tuple[float, float]) -> tupl
 @click.option("--speeds", help="Wind speeds of the stability analysis [m/s]: START:STOP:STEP "
                                "or a comma list; the top one is the design wind (default: "
                                "the case's).")
-@click.option("--mass", "mass_bounds", help="Bounds of a device's mass [kg], LOW:HIGH "
-                                            "(default 2:40).")
+@click.option("--mass", "mass_bounds", help="Bounds of a device's mass [kg], LOW:HIGH, or "
+                                            "one value (fixed); default 2:40, an "
+                                            "interphase spacer's 5:40.")
 @click.option("--arm", "arm_bounds", help="Bounds of a pendulum's arm [m], LOW:HIGH "
                                           "(default 0.2:0.6).")
+@click.option("--stiffness", "stiffness_bounds",
+              help="Bounds of an interphase spacer's axial stiffness EA [N], LOW:HIGH "
+                   "(default: fixed at 3.2e7, a 30 mm fibreglass rod).")
+@click.option("--length", "length_bounds",
+              help="Bounds of a spoiler's length, fractions of its span, LOW:HIGH "
+                   "(default 0.05:1).")
+@click.option("--coefficients", help="The spoilers' coefficient table: a built-in name or "
+                                     "a CSV path (required for --device spoiler).")
 @click.option("--generations", type=int, default=6, show_default=True,
               help="Generations of the differential evolution.")
 @click.option("--population", type=int, default=6, show_default=True,
@@ -71,7 +96,8 @@ def _bounds(text: str | None, option: str, default: tuple[float, float]) -> tupl
 @QUIET
 @handle_errors
 def design(case: str, device: str, count: int, objective: str, speeds: str | None,
-           mass_bounds: str | None, arm_bounds: str | None, generations: int,
+           mass_bounds: str | None, arm_bounds: str | None, stiffness_bounds: str | None,
+           length_bounds: str | None, coefficients: str | None, generations: int,
            population: int, seed: int, verify: int, duration: float, dt: float,
            out_dir: str | None, scheduler: str | None, workers: int | None,
            progress: bool | None, as_json: bool) -> None:
@@ -81,15 +107,18 @@ def design(case: str, device: str, count: int, objective: str, speeds: str | Non
     Prints the chosen design, the objective before and after, and the verification runs.
     """
     from icegallop import progress as prog
-    from icegallop.study.design import ARM_BOUNDS, MASS_BOUNDS, DesignProblem
+    from icegallop.study.design import DesignProblem, describe
     from icegallop.study.design import design as search
 
     check_workers(workers)
     line = load_line(case)
     problem = DesignProblem(line, device=device, count=count, objective=objective,
                             speeds=tuple(parse_speeds(speeds) or ()),
-                            mass_bounds=_bounds(mass_bounds, "--mass", MASS_BOUNDS),
-                            arm_bounds=_bounds(arm_bounds, "--arm", ARM_BOUNDS),
+                            mass_bounds=_bounds(mass_bounds, "--mass"),
+                            arm_bounds=_bounds(arm_bounds, "--arm"),
+                            stiffness_bounds=_bounds(stiffness_bounds, "--stiffness"),
+                            length_bounds=_bounds(length_bounds, "--length"),
+                            coefficients=_table(coefficients),
                             duration=duration, dt=dt)
     out = Path(out_dir or f"design-{line.name}-{device}")
     check_directory(out, "--out")
@@ -122,16 +151,13 @@ def design(case: str, device: str, count: int, objective: str, speeds: str | Non
                + (" (stable over all the speeds)" if res.after.get("stable") else "")
                + (f" ({res.after.get('onset_mode')})" if res.after.get('onset_mode') else ""))
     for dev in d["design"]:
-        extra = f", arm {dev['arm']:.3f} m" if "arm" in dev else ""
-        on = f"phase {dev['phase']}, " if dev.get("phase") else ""
-        click.echo(f"    {on}span {dev['span']} at {dev['position']:g} m: {dev['mass']:.2f} kg"
-                   + extra)
+        click.echo(f"    {describe(dev)}")
     if not res.improves:
         click.echo("  no design of these bounds does better than the line without devices")
     click.echo(f"  time domain at {problem.speeds[-1]:g} m/s, {duration:g} s:")
     for v in d["verification"]:
         label = "without devices" if not v["devices"] else \
-            ", ".join(f"{x['mass']:.1f} kg at {x['position']:g} m" for x in v["devices"])
+            "; ".join(describe(x) for x in v["devices"])
         state = "settled" if v.get("settled") else "not settled: a motion still changing"
         click.echo(f"    {label}: {v['vertical_ptp_m']:.3f} m vertical peak-to-peak "
                    f"at its largest (at {v['station']}; {state})")

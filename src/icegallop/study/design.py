@@ -15,17 +15,23 @@ for the best value of an objective:
     a time-domain run at the top speed (:func:`~icegallop.analysis.phase_clearance.
     phase_clearance`), maximised.
 
+The devices are pendulums, added masses, interphase spacers (a circuit) or air-flow
+spoilers (with a given coefficient table): the kinds differ only in how a search vector
+decodes into devices (:mod:`icegallop.study.design_space`: the variables of one device,
+their bounds, the decoding), everything below is the same for all.
+
 The search is SciPy's differential evolution (:func:`scipy.optimize.differential_evolution`:
-a global, derivative-free search that copes with the integer choice of positions and the
-discontinuities an onset jumping between modes makes), the positions integers over the
-candidate places (every spacer of a span with spacers; on the equivalent model the nodes at
-every twentieth of the span), the masses and arm lengths continuous within bounds. Every
-generation's candidates are evaluated together — in local worker processes, or on a Dask
-cluster given its scheduler address, as a sweep is — and every evaluation is written to the
-journal ``DIR/design.json`` (atomically): a search started again with the same problem
-replays its candidates from the journal and computes only the new ones, so an interrupted
-search resumes. The best designs are then verified in the time domain at the top speed
-against the line without the devices.
+a global, derivative-free search that copes with the integer choice of places and phase
+pairs and with the discontinuities an onset jumping between modes makes), the places and
+pairs integers, the sizes continuous within bounds. Every generation's candidates are
+evaluated together — in local worker processes, or on a Dask cluster given its scheduler
+address, as a sweep is — and every evaluation is written to the journal
+``DIR/design.json`` (atomically): a search started again with the same problem replays its
+candidates from the journal and computes only the new ones, so an interrupted search
+resumes; candidates that decode to a design already computed (a spoiler's length snapped
+to the same grid point, two devices swapped into the same merged design) are not computed
+again. The best designs are then verified in the time domain at the top speed against the
+line without the devices (the runs journalled too).
 """
 
 from __future__ import annotations
@@ -42,6 +48,7 @@ from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures import TimeoutError as FutureTimeout
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -52,16 +59,14 @@ from icegallop.io.case import case_to_toml, parse_case_text
 from icegallop.model.devices import Device
 from icegallop.model.line import Line
 from icegallop.results import Diagnostics, Result
+from icegallop.study.design_space import KINDS, OPTIONS, Variable
 
-#: what a search may place
-DEVICES = ("pendulum", "mass")
+#: what a search may place (:data:`~icegallop.study.design_space.KINDS`)
+DEVICES = tuple(KINDS)
 #: what it may optimise
 OBJECTIVES = ("onset", "amplitude", "clearance")
 #: objectives that are maximised
 MAXIMISED = ("onset", "clearance")
-#: default bounds: a pendulum's mass [kg] and arm [m], an added mass [kg]
-MASS_BOUNDS = (2.0, 40.0)
-ARM_BOUNDS = (0.2, 0.6)
 
 
 @dataclass(frozen=True)
@@ -72,17 +77,31 @@ class DesignProblem:
     ----------
     line : Line
         The line without the devices to design (devices it has stay).
-    device : {"pendulum", "mass"}
+    device : {"pendulum", "mass", "interphase", "spoiler"}
     count : int
         How many devices.
-    objective : {"onset", "amplitude"}
+    objective : {"onset", "amplitude", "clearance"}
     speeds : tuple of float
         The wind speeds of the stability analysis; the top one is the design wind of the
-        ``amplitude`` objective and of the verification [m/s].
-    mass_bounds, arm_bounds : (float, float)
-        Bounds of every device's mass [kg] and (pendulum) arm [m].
+        ``amplitude`` and ``clearance`` objectives and of the verification [m/s].
+    mass_bounds : (float, float), optional
+        Bounds of every device's mass [kg] (pendulum, mass, interphase; default: the
+        kind's, :mod:`~icegallop.study.design_space`).
+    arm_bounds : (float, float), optional
+        Bounds of a pendulum's arm [m].
+    stiffness_bounds : (float, float), optional
+        Bounds of an interphase spacer's axial stiffness [N] (default: fixed at
+        :data:`~icegallop.study.design_space.INTERPHASE_STIFFNESS`).
+    length_bounds : (float, float), optional
+        Bounds of a spoiler's length, fractions of its span.
+    coefficients : str, optional
+        The spoilers' coefficient table (a built-in name or a CSV path); required for
+        spoilers.
     duration, dt : float
-        Time-domain runs of the ``amplitude`` objective and of the verification [s].
+        Time-domain runs of the ``amplitude`` and ``clearance`` objectives and of the
+        verification [s].
+
+    Bounds whose low and high coincide fix the variable (it is not searched).
     """
 
     line: Line
@@ -90,15 +109,19 @@ class DesignProblem:
     count: int = 1
     objective: str = "onset"
     speeds: tuple[float, ...] = ()
-    mass_bounds: tuple[float, float] = MASS_BOUNDS
-    arm_bounds: tuple[float, float] = ARM_BOUNDS
+    mass_bounds: tuple[float, float] | None = None
+    arm_bounds: tuple[float, float] | None = None
+    stiffness_bounds: tuple[float, float] | None = None
+    length_bounds: tuple[float, float] | None = None
+    coefficients: Any = None
     duration: float = 300.0
     dt: float = 0.01
+    #: the design space of the device kind (built from the rest)
+    space: Any = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if self.device not in DEVICES:
-            raise CaseError("--device", f"must be one of {', '.join(DEVICES)} (interphase "
-                                        f"spacers and spoilers are not searched yet), got "
+        if self.device not in KINDS:
+            raise CaseError("--device", f"must be one of {', '.join(DEVICES)}, got "
                                         f"{self.device!r}")
         if self.objective not in OBJECTIVES:
             raise CaseError("--objective", f"must be one of {', '.join(OBJECTIVES)}, got "
@@ -110,90 +133,67 @@ class DesignProblem:
         if len(speeds) < 2 or any(b <= a for a, b in itertools.pairwise(speeds)):
             raise CaseError("--speeds", "needs at least two increasing wind speeds")
         object.__setattr__(self, "speeds", speeds)
-        for key, (lo, hi) in (("--mass", self.mass_bounds), ("--arm", self.arm_bounds)):
-            if not 0.0 <= lo < hi:
-                raise CaseError(key, f"bounds must satisfy 0 <= low < high, got {lo:g}:{hi:g}")
-        if not self.places:
-            raise CaseError("--device", "the line has no place for a device (no spacer and "
-                                        "no interior node)")
+        kind = KINDS[self.device]
+        for name, option in OPTIONS.items():
+            if name not in kind.options and getattr(self, name) is not None:
+                raise CaseError(option, f"does not apply to --device {self.device} (its "
+                                        f"options: {', '.join(OPTIONS[n] for n in kind.options)})")
         if self.objective == "clearance" and len(self.line.phases) < 2:
             raise CaseError("--objective", "the clearance between phases needs a circuit "
                                            "([[phase]] entries, two or more)")
+        space = kind.of(self)
+        object.__setattr__(self, "space", space)
+        if not self.free:
+            raise CaseError("--device", "nothing to search: every variable is fixed (one "
+                                        "place, one pair, bounds LOW = HIGH)")
 
     @property
     def places(self) -> tuple[tuple[str | None, int, float], ...]:
-        """Candidate places ``(phase, span, position)``: every spacer of a span with
-        spacers, the nodes at every twentieth of a span without; on every phase of a
-        circuit (``phase`` None for a line of one bundle)."""
-        lines = ([(p.name, self.line.phase_line(i)) for i, p in enumerate(self.line.phases)]
-                 or [(None, self.line)])
-        out = []
-        for phase, line in lines:
-            for i, sp in enumerate(line.all_spans):
-                spacers = line.span_spacers(i)
-                if spacers is not None:
-                    out += [(phase, i + 1, float(x))
-                            for x in spacers.layout_positions(sp.length)]
-                    continue
-                n = sp.n_elements
-                step = max(1, round(n / 20))
-                out += [(phase, i + 1, sp.length * k / n) for k in range(step, n, step)]
-        return tuple(out)
+        """Candidate places ``(phase, span, position)`` of the kind (``phase`` None on a
+        line of one bundle and for interphase spacers; a spoiler's: where it may start)."""
+        return self.space.places
+
+    @property
+    def variables(self) -> tuple[Variable, ...]:
+        """The variables of one device, fixed ones included."""
+        return self.space.variables()
+
+    @property
+    def free(self) -> tuple[str, ...]:
+        """The names of the search vector's entries: ``designK.VARIABLE`` of the variables
+        that are not fixed."""
+        return tuple(f"design{k + 1}.{v.name}" for k in range(self.count)
+                     for v in self.variables if not v.fixed)
 
     @property
     def size(self) -> int:
-        """Variables per device: place, mass and (pendulum) arm."""
-        return 3 if self.device == "pendulum" else 2
+        """Searched variables per device."""
+        return sum(not v.fixed for v in self.variables)
 
     def bounds(self) -> list[tuple[float, float]]:
-        """Bounds of the search vector (the place an index into :attr:`places`)."""
-        one = [(0.0, len(self.places) - 1.0), self.mass_bounds]
-        if self.device == "pendulum":
-            one.append(self.arm_bounds)
-        return one * self.count
+        """Bounds of the search vector (a place, a pair: indices)."""
+        return [(v.low, v.high) for v in self.variables if not v.fixed] * self.count
 
     def integrality(self) -> list[bool]:
-        """The places are integers."""
-        return ([True] + [False] * (self.size - 1)) * self.count
+        """Which entries are integers (the indices)."""
+        return [v.integer for v in self.variables if not v.fixed] * self.count
+
+    def values(self, x) -> list[dict[str, float]]:
+        """Every device's variables of a search vector (the fixed ones at their value)."""
+        it = iter(float(v) for v in x)
+        return [{v.name: (v.low if v.fixed else next(it)) for v in self.variables}
+                for _ in range(self.count)]
 
     def devices(self, x) -> tuple[Device, ...]:
-        """The devices of a search vector (several on one place add up there)."""
-        out = []
-        for k in range(self.count):
-            v = x[k * self.size:(k + 1) * self.size]
-            phase, span, pos = self.places[round(float(v[0]))]
-            key = f"design{k + 1}"
-            if self.device == "pendulum":
-                out.append(Device(type="pendulum", span=span, position=pos, phase=phase,
-                                  mass=float(v[1]), arm=float(v[2]), key=key))
-            else:
-                out.append(Device(type="mass", span=span, position=pos, phase=phase,
-                                  mass=float(v[1]), key=key))
-        return _merged(out)
+        """The devices of a search vector (several on one place combined by the kind)."""
+        return self.space.merged([self.space.device(v, f"design{k + 1}")
+                                  for k, v in enumerate(self.values(x))])
 
     def spec(self) -> dict:
         """What determines the evaluations (the journal's identity)."""
         return {"case": case_to_toml(self.line), "device": self.device, "count": self.count,
                 "objective": self.objective, "speeds": list(self.speeds),
-                "mass_bounds": list(self.mass_bounds), "arm_bounds": list(self.arm_bounds),
-                "duration": self.duration, "dt": self.dt}
-
-
-def _merged(devices: list[Device]) -> tuple[Device, ...]:
-    """Devices at the same place: one of their summed mass (a pendulum at the mean arm
-    weighted by mass)."""
-    by: dict[tuple, list[Device]] = {}
-    for d in devices:
-        by.setdefault((d.phase, d.span, d.position), []).append(d)
-    out = []
-    for group in by.values():
-        m = sum(d.mass for d in group)
-        if group[0].type == "pendulum":
-            arm = sum(d.mass * d.arm for d in group) / m if m > 0 else group[0].arm
-            out.append(dataclasses.replace(group[0], mass=m, arm=arm))
-        else:
-            out.append(dataclasses.replace(group[0], mass=m))
-    return tuple(out)
+                **self.space.spec(), "duration": self.duration, "dt": self.dt}
 
 
 def score(problem_spec: dict, devices: list[dict]) -> dict:
@@ -322,31 +322,42 @@ class DesignResult(Result):
         return bool(better)
 
     def to_dict(self) -> dict:
-        """JSON-ready content."""
+        """JSON-ready content: the search's ``variables`` (the names of the search
+        vector's entries, each evaluation's ``vector``) and ``space`` (the kind's bounds,
+        its phase pairs or its table) beside the design and the objective."""
         return {"case": self.problem.line.name, "device": self.problem.device,
                 "count": self.problem.count, "objective": self.problem.objective,
                 "speeds_m_s": list(self.problem.speeds),
+                "space": self.problem.space.spec(),
+                "variables": [dataclasses.asdict(v) for v in self.problem.variables],
+                "vector": list(self.problem.free),
                 "design": [_device_dict(d) for d in self.devices],
                 "before": self.before, "after": self.after, "improves": self.improves,
                 "verification": self.verification, "evaluations": self.evaluations,
                 "diagnostics": self.diagnostics.to_dict()}
 
-
     def to_xarray(self):
-        """Every evaluated design's objective (``design`` dimension, in evaluation order;
-        the line without the searched devices first) as an :class:`xarray.Dataset`."""
+        """Every evaluated design's objective and search vector (``design`` dimension, in
+        evaluation order, the line without the searched devices first with a vector of
+        NaN; ``variable`` the vector's entries, ``design1.place``, ...) as an
+        :class:`xarray.Dataset`."""
         import xarray as xr
 
         unit = "m/s" if self.problem.objective == "onset" else "m"
         values = np.array([e["value"] for e in self.evaluations], dtype=float)
+        names = list(self.problem.free)
+        vectors = np.array([e.get("vector") or [np.nan] * len(names)
+                            for e in self.evaluations], dtype=float).reshape(-1, len(names))
         return xr.Dataset(
             {"objective": ("design", values, {"units": unit,
                                               "long_name": self.problem.objective}),
+             "vector": (("design", "variable"), vectors),
              "devices": ("design", [json.dumps(e["devices"]) for e in self.evaluations])},
-            coords={"design": np.arange(values.size)},
+            coords={"design": np.arange(values.size), "variable": names},
             attrs={"case": self.problem.line.name, "device": self.problem.device,
                    "count": self.problem.count, "before": float(self.before["value"]),
-                   "after": float(self.after["value"])})
+                   "after": float(self.after["value"]),
+                   "space": json.dumps(self.problem.space.spec())})
 
     def plot(self):
         """The objective of every evaluated design in evaluation order, with the line
@@ -374,23 +385,30 @@ def _device_dict(d: Device) -> dict:
 
 
 class _Journal:
-    """The evaluations of a search, kept in ``DIR/design.json``."""
+    """The evaluations of a search, kept in ``DIR/design.json``: by search vector
+    (``evaluations``; several vectors may decode to one design, computed once) and the
+    time-domain verification runs by design (``verification``)."""
 
     def __init__(self, out: Path, spec: dict) -> None:
         self.path = out / "design.json"
         self.spec = spec
         self.done: dict[str, dict] = {}
+        self.checked: dict[str, dict] = {}
         self.resumed = 0
+        self.computed = 0
         if self.path.exists():
             old = json.loads(self.path.read_text())
             if old.get("spec") != spec:
                 raise CaseError("--out", f"{out} holds another design search (its case or "
                                          "options differ): choose another directory")
             self.done = old.get("evaluations", {})
+            self.checked = old.get("verification", {})
             self.resumed = len(self.done)
+        self.designs = {_key_of(r["devices"]): r for r in self.done.values()}
 
     def write(self) -> None:
-        write_json_atomic(self.path, {"spec": self.spec, "evaluations": self.done})
+        write_json_atomic(self.path, {"spec": self.spec, "evaluations": self.done,
+                                      "verification": self.checked})
 
 
 @contextlib.contextmanager
@@ -487,14 +505,25 @@ def design(problem: DesignProblem, out: str | Path, *, scheduler: str | None = N
     with _evaluator(scheduler, workers or os.cpu_count() or 1) as run:
         def evaluate(xs: list) -> list[float]:
             keys = [_key(x) for x in xs]
-            todo = {}
+            todo: dict[str, tuple[list[str], list[dict]]] = {}
+            new = any(k not in journal.done for k in keys)
             for k, x in zip(keys, xs, strict=True):
-                if k not in journal.done and k not in todo:
-                    todo[k] = [_device_dict(d) for d in problem.devices(x)]
+                if k in journal.done:
+                    continue
+                devs = json.loads(json.dumps([_device_dict(d) for d in problem.devices(x)]))
+                same = journal.designs.get(_key_of(devs))
+                if same is not None:  # another vector of a design already computed
+                    journal.done[k] = same
+                    continue
+                todo.setdefault(_key_of(devs), ([], devs))[0].append(k)
             if todo:
-                got = run([(spec, devs) for devs in todo.values()])
-                for (k, devs), r in zip(todo.items(), got, strict=True):
-                    journal.done[k] = {"devices": devs, **r}
+                got = run([(spec, devs) for _, devs in todo.values()])
+                for (dk, (ks, devs)), r in zip(todo.items(), got, strict=True):
+                    journal.designs[dk] = {"devices": devs, **r}
+                    for k in ks:
+                        journal.done[k] = journal.designs[dk]
+                journal.computed += len(todo)
+            if new:
                 journal.write()
             if progress is not None:
                 progress(len(journal.done), total)
@@ -505,13 +534,15 @@ def design(problem: DesignProblem, out: str | Path, *, scheduler: str | None = N
 
         if "baseline" not in journal.done:
             journal.done["baseline"] = {"devices": [], **run([(spec, [])])[0]}
+            journal.designs[_key_of([])] = journal.done["baseline"]
+            journal.computed += 1
             journal.write()
         before = {k: v for k, v in journal.done["baseline"].items() if k != "devices"}
         res = differential_evolution(lambda x: 0.0, problem.bounds(), maxiter=generations,
                                      popsize=population, seed=seed, polish=False,
                                      integrality=problem.integrality(), updating="deferred",
                                      workers=mapper, tol=0.0)
-        ranked = sorted((r for k, r in journal.done.items() if k != "baseline"),
+        ranked = sorted((r for k, r in journal.designs.items() if k != _key_of([])),
                         key=lambda r: sign * r["value"])
         best = ranked[0]
         chosen: list = [[]]
@@ -521,18 +552,28 @@ def design(problem: DesignProblem, out: str | Path, *, scheduler: str | None = N
             if r["devices"] not in chosen:
                 chosen.append(r["devices"])
         amp = dict(spec, objective="amplitude")
-        runs = run([(amp, devs) for devs in chosen])
+        todo = [devs for devs in chosen if _key_of(devs) not in journal.checked]
+        if todo:
+            for devs, r in zip(todo, run([(amp, devs) for devs in todo]), strict=True):
+                journal.checked[_key_of(devs)] = r
+            journal.computed += len(todo)
+            journal.write()
+        runs = [journal.checked[_key_of(devs)] for devs in chosen]
     objective = {_key_of(r["devices"]): r["value"] for r in ranked}
     checks = [{"devices": devs, "objective": objective.get(_key_of(devs)),
                "wind_m_s": problem.speeds[-1], "vertical_ptp_m": r["value"],
                "station": r.get("station"), "settled": r.get("settled"),
                "failed": r.get("failed")} for devs, r in zip(chosen, runs, strict=True)]
     devices = tuple(Device(**d) for d in best["devices"])
+    evaluations = [{**r, "vector": None if k == "baseline" else json.loads(k)}
+                   for k, r in journal.done.items()]
     return DesignResult(problem=problem, devices=devices, before=before,
                         after={k: v for k, v in best.items() if k != "devices"},
-                        evaluations=list(journal.done.values()), verification=checks,
+                        evaluations=evaluations, verification=checks,
                         diagnostics=Diagnostics(counters={
                             "evaluations": len(journal.done), "resumed": journal.resumed,
+                            "designs": len(journal.designs) - 1,
+                            "computed": journal.computed,
                             "generations": int(res.nit), "journal": str(journal.path),
                             "search_key": hashlib.sha256(json.dumps(spec).encode())
                             .hexdigest()[:12]}))
@@ -542,4 +583,10 @@ def _key_of(devices: list[dict]) -> str:
     return json.dumps(devices, sort_keys=True)
 
 
-__all__ = ["DEVICES", "OBJECTIVES", "DesignProblem", "DesignResult", "design", "score"]
+def describe(device: dict) -> str:
+    """One device of a design's JSON (``design``, a verification's ``devices``) in words."""
+    return KINDS[device["type"]].describe(device)
+
+
+__all__ = ["DEVICES", "OBJECTIVES", "DesignProblem", "DesignResult", "describe", "design",
+           "score"]
