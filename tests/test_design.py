@@ -25,17 +25,17 @@ def coarse():
 
 
 def test_search_reports_what_its_designs_score_and_resumes_from_its_journal(coarse, tmp_path):
-    # the best design is the best of the journal; re-scoring it gives the same onset
-    # (the same analysis; its Newton solves start from the cached model's last state, so
-    # the two agree to their convergence, some 1e-12 to 1e-11 relative: 1e-9, the onset
-    # refinement's tolerance); a second search in the same directory computes nothing
-    # again (its time-domain verification neither) and finds the same design
+    # the best design is the best of the journal; re-scoring it after the others gives
+    # the same onset, exactly (the same deterministic analysis: every ARPACK start vector
+    # seeded, none depends on what was computed before); a second search in the same
+    # directory computes nothing again (its time-domain verification neither) and finds
+    # the same design
     problem = DesignProblem(coarse, count=1, speeds=SPEEDS, duration=10.0)
     first = design(problem, tmp_path, workers=1, generations=1, population=2, verify=1)
     values = [e["value"] for e in first.evaluations if e["devices"]]
     assert first.after["value"] == max(values)
     again = score(problem.spec(), [dict(d) for d in first.to_dict()["design"]])
-    assert again["value"] == pytest.approx(first.after["value"], rel=1e-9)
+    assert again["value"] == first.after["value"]
     assert first.to_dict()["design"][0]["position"] in {p for _, _, p in problem.places}
     second = design(problem, tmp_path, workers=1, generations=1, population=2, verify=1)
     assert second.diagnostics.counters["resumed"] == first.diagnostics.counters["evaluations"]

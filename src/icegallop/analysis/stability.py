@@ -667,7 +667,10 @@ def _eigen_near(system: LinearSystem, free: np.ndarray, sigma: complex,
         lu = spl.splu((A - sigma * B).tocsc().astype(complex))
         op = spl.LinearOperator(A.shape, matvec=lambda x: lu.solve((B @ x).astype(complex)),
                                 dtype=complex)
-        nu, v = spl.eigs(op, k=min(6, 2 * nf - 2), which="LM", tol=1e-12)
+        # seeded as above: ARPACK's own start vector comes from a state every call
+        # advances, so an onset would depend (to 1e-12) on what was computed before
+        v0 = np.random.default_rng(0).uniform(-1.0, 1.0, A.shape[0])
+        nu, v = spl.eigs(op, k=min(6, 2 * nf - 2), which="LM", tol=1e-12, v0=v0)
         lam = sigma + 1.0 / nu
         vec = _normalised(v[:nf], M)
     mac = _mac(shape[None, :], vec, M)[0]
