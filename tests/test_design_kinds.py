@@ -9,6 +9,7 @@ elements (or coarser) so that every search stays a few seconds.
 """
 
 import dataclasses
+import itertools
 import json
 
 import numpy as np
@@ -52,7 +53,7 @@ def _vectors(problem, n=40, seed=1):
     """The corners of the search box and ``n`` points inside it (indices whole)."""
     lo, hi = np.array(problem.bounds()).T
     rng = np.random.default_rng(seed)
-    xs = [lo, hi] + list(lo + (hi - lo) * rng.random((n, lo.size)))
+    xs = [lo, hi, *list(lo + (hi - lo) * rng.random((n, lo.size)))]
     ints = np.array(problem.integrality())
     return [np.where(ints, np.round(x), x) for x in xs]
 
@@ -103,6 +104,10 @@ def test_interphase_vectors_decode_to_rods_between_neighbours_on_places_of_every
     assert two.devices([3, 12.0])[0].axial_stiffness == 3.2e7
 
 
+def _covered(spoilers, points):
+    return {y for y in points if any(d.position <= y <= d.end for d in spoilers)}
+
+
 def test_spoiler_vectors_decode_to_stretches_on_the_grid_merged_where_they_overlap(coarse):
     # every spoiler starts and ends on the span's twentieths, runs the asked fraction of
     # the span to half a twentieth (at least one, at most to the right support), and a
@@ -120,11 +125,9 @@ def test_spoiler_vectors_decode_to_stretches_on_the_grid_merged_where_they_overl
             want = min(max(v["length"] * L, L / 20), L - d.position)
             assert abs((d.end - d.position) - want) <= L / 40 + 1e-9
         merged = sorted(p.devices(x), key=lambda d: d.position)
-        for a, b in zip(merged, merged[1:], strict=False):
+        for a, b in itertools.pairwise(merged):
             assert a.end < b.position
-        def covered(ds):
-            return {y for y in g if any(d.position <= y <= d.end for d in ds)}
-        assert covered(merged) == covered(one)
+        assert _covered(merged, g) == _covered(one, g)
         for d in merged:
             assert d.coefficients == "denhartog-synthetic" and d.mass == 0.0
             assert _round_trip(d) == d
@@ -232,7 +235,7 @@ def test_the_command_names_the_option_it_refuses(coarse, tmp_path):
         assert r.exit_code == 2, r.output
         lines = [t for t in r.output.splitlines() if t.strip()]
         assert len(lines) == 1 and option in lines[0], r.output
-    assert "[[phase]]" in CliRunner().invoke(main, base + ["--device", "interphase"]).output
+    assert "[[phase]]" in CliRunner().invoke(main, [*base, "--device", "interphase"]).output
     with pytest.raises(CaseError) as err:
         DesignProblem(coarse, device="spoiler", coefficients="triangular",
                       mass_bounds=(1.0, 2.0))
