@@ -142,9 +142,10 @@ def design(case: str, device: str, count: int, objective: str, speeds: str | Non
     unit = "m/s" if objective == "onset" else "m"
     what = {"onset": "onset", "amplitude": "largest vertical peak-to-peak",
             "clearance": "smallest clearance between phases"}[objective]
-    click.echo(f"{line.name}: {count} {device}(s) by {objective}, "
-               f"{res.diagnostics.counters['evaluations']} designs evaluated "
-               f"({res.diagnostics.counters['resumed']} from the journal)")
+    c = res.diagnostics.counters
+    click.echo(f"{line.name}: {count} {device}(s) by {objective}, {c['evaluations']} "
+               f"candidates evaluated ({c['resumed']} from the journal), {c['designs']} "
+               f"distinct designs, {c['computed']} analyses run now")
     click.echo(f"  {what} without them: {res.before['value']:.3f} {unit}"
                + (f" ({res.before.get('onset_mode')})" if res.before.get('onset_mode') else ""))
     click.echo(f"  {what} with the best:  {res.after['value']:.3f} {unit}"
@@ -161,4 +162,4 @@ def design(case: str, device: str, count: int, objective: str, speeds: str | Non
         state = "settled" if v.get("settled") else "not settled: a motion still changing"
         click.echo(f"    {label}: {v['vertical_ptp_m']:.3f} m vertical peak-to-peak "
                    f"at its largest (at {v['station']}; {state})")
-    click.echo(f"journal: {res.diagnostics.counters['journal']}")
+    click.echo(f"journal: {c['journal']}")
