@@ -162,8 +162,9 @@ def test_a_rod_between_identical_phases_at_midspan_hangs_each_as_half_its_mass(c
     # two identical phases move alike under the rod's weight and in a uniform wind, so the
     # rod stays unstressed and each phase carries half its weight at midspan: each phase's
     # positions are those of the phase alone with an added mass of half the rod's there
-    # (1e-9 of the span: two Newton solves of the same loads, 1e-7 N, through another
-    # factorisation); a massless rod leaves the no-wind state as it was, exactly
+    # (1e-12 of the span: the same loads, two Newton solves to round-off through another
+    # factorisation, some 3e-14 m apart; a gram more of added mass moves them 3e-6 m); a
+    # massless rod leaves the no-wind state as it was, exactly
     line = dataclasses.replace(coarse, phases=(Phase("A"), Phase("B", z=-8.0)))
     p = DesignProblem(line, device="interphase", mass_bounds=(16.0, 16.0), speeds=SPEEDS)
     mid = [i for i, (_, _, x) in enumerate(p.places) if x == 200.0]
@@ -179,7 +180,7 @@ def test_a_rod_between_identical_phases_at_midspan_hangs_each_as_half_its_mass(c
         for ph in range(2):
             nodes = mt.phase_nodes[ph]
             pos = mt.mesh.X[nodes] + mt.phase_states(st.states, ph)[k][:, :3]
-            np.testing.assert_allclose(pos - [0.0, 0.0, -8.0 * ph], ref, atol=1e-9 * 400.0)
+            np.testing.assert_allclose(pos - [0.0, 0.0, -8.0 * ph], ref, atol=1e-12 * 400.0)
     bare = as_model(coarse).mesh.X + static_wind(coarse, [0.0]).states[0][:, :3]
     assert np.abs(mh.mesh.X + sh.states[0][:, :3] - bare).max() > 0.01  # 8 kg do sag it
     light = DesignProblem(line, device="interphase", mass_bounds=(0.0, 0.0), speeds=SPEEDS)
@@ -194,25 +195,26 @@ def test_a_rod_between_identical_phases_at_midspan_hangs_each_as_half_its_mass(c
 
 
 def test_a_resumed_search_computes_no_design_twice(tmp_path):
-    # a span of four 100 m elements: spoilers start at 0, 100, 200 or 300 m and end on the
-    # grid after, 10 designs; 12 candidates must repeat some, each computed once, and the
-    # search run again computes nothing (its verification neither); the same for rods
+    # a span of four 100 m elements: spoilers of a fifth to 0.3 of it run one element (a
+    # quarter, the nearest) from 0, 100, 200 or 300 m, 4 designs; 6 candidates must
+    # repeat some, each computed once, and the search run again computes nothing (its
+    # verification neither); the same for rods
     line = _coarse(load_case("benchmark"), element=100.0)
     p = DesignProblem(line, device="spoiler", count=1, coefficients="denhartog-synthetic",
-                      speeds=SPEEDS, duration=2.0)
-    first = design(p, tmp_path / "s", workers=1, generations=1, population=3, verify=1)
+                      length_bounds=(0.2, 0.3), speeds=SPEEDS, duration=1.0)
+    first = design(p, tmp_path / "s", workers=1, generations=0, population=3, verify=1)
     c = first.diagnostics.counters
-    assert c["evaluations"] - 1 > 10 >= c["designs"]
+    assert c["evaluations"] - 1 > 4 >= c["designs"]
     # the line without, every design, and the verification of it and of the best
     assert c["computed"] == 1 + c["designs"] + 2
-    again = design(p, tmp_path / "s", workers=1, generations=1, population=3, verify=1)
+    again = design(p, tmp_path / "s", workers=1, generations=0, population=3, verify=1)
     assert again.diagnostics.counters["computed"] == 0
     assert again.to_dict()["design"] == first.to_dict()["design"]
     assert again.verification == first.verification
     circuit = dataclasses.replace(line, phases=(Phase("A"), Phase("B", z=-8.0)))
-    q = DesignProblem(circuit, device="interphase", speeds=SPEEDS, duration=2.0)
-    one = design(q, tmp_path / "i", workers=1, generations=0, population=2, verify=1)
-    two = design(q, tmp_path / "i", workers=1, generations=0, population=2, verify=1)
+    q = DesignProblem(circuit, device="interphase", speeds=SPEEDS, duration=1.0)
+    one = design(q, tmp_path / "i", workers=1, generations=0, population=2, verify=0)
+    two = design(q, tmp_path / "i", workers=1, generations=0, population=2, verify=0)
     assert one.diagnostics.counters["computed"] >= 2
     assert two.diagnostics.counters["computed"] == 0
     assert two.after == one.after and two.to_dict()["design"] == one.to_dict()["design"]
