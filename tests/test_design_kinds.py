@@ -238,7 +238,9 @@ def test_the_command_names_the_option_it_refuses(coarse, tmp_path):
         lines = [t for t in r.output.splitlines() if t.strip()]
         assert len(lines) == 1 and option in lines[0], r.output
     assert "[[phase]]" in CliRunner().invoke(main, [*base, "--device", "interphase"]).output
-    with pytest.raises(CaseError) as err:
-        DesignProblem(coarse, device="spoiler", coefficients="triangular",
-                      mass_bounds=(1.0, 2.0))
-    assert err.value.key == "--mass"
+    for kwargs, key in [({"coefficients": "triangular", "mass_bounds": (1.0, 2.0)}, "--mass"),
+                        ({"coefficients": 3.0}, "--coefficients"),
+                        ({"coefficients": "triangular", "arm_bounds": (0.2, 0.3)}, "--arm")]:
+        with pytest.raises(CaseError) as err:
+            DesignProblem(coarse, device="spoiler", **kwargs)
+        assert err.value.key == key

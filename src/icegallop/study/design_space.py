@@ -352,7 +352,7 @@ class Spoiler:
     places: tuple[Place, ...]
     #: every span's grid, by (phase, span)
     grids: dict[tuple[str | None, int], tuple[float, ...]]
-    coefficients: Any
+    coefficients: str
     length: tuple[float, float] = LENGTH_BOUNDS
 
     @classmethod
@@ -365,6 +365,9 @@ class Spoiler:
             raise CaseError("--coefficients", "a spoiler search needs the coefficient table "
                                               "of the conductor with the spoiler (a built-in "
                                               "name or a CSV path)")
+        if not isinstance(c, str):  # the journal and the workers take the table by name
+            raise CaseError("--coefficients", f"must be a built-in table's name or a CSV "
+                                              f"path, got {c!r}")
         try:
             load_table(c)
         except CaseError as exc:
@@ -413,10 +416,9 @@ class Spoiler:
         """What the space adds to the journal's identity: the table by name and, for a
         file, by content (an edited file is another search)."""
         c = self.coefficients
-        path = Path(c) if isinstance(c, str) else None
-        digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16] \
-            if path is not None and path.is_file() else None
-        return {"coefficients": c if isinstance(c, str) else repr(c), "table_sha256": digest,
+        digest = hashlib.sha256(Path(c).read_bytes()).hexdigest()[:16] \
+            if Path(c).is_file() else None
+        return {"coefficients": c, "table_sha256": digest,
                 "length_bounds": list(self.length)}
 
     @staticmethod
