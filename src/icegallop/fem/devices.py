@@ -7,6 +7,17 @@ of the points (:mod:`icegallop.fem.kinematics`) then give everything else: a pen
 rotary inertia ``m r²`` about the bundle axis and the inertial coupling of its offset
 mass, the gravity stiffness ``m g r cos φ`` of its weight on the lever arm, the moment
 ``m g r sin φ`` of an arm turned by ``φ`` off the vertical, at any rotation.
+
+A torsional damper (:func:`~icegallop.model.devices.hinged`) turns on a joint of its own:
+it is a node of the mesh beside its bundle node (:func:`damper_numbering`: numbered right
+after it, so that the band stays narrow — an element across it couples nodes one farther
+apart), pinned to the bundle node's centre (:class:`~icegallop.fem.mesh.Hinges`: a stiff
+pin on the translations, the joint's spring and dashpot on the rotation about the line).
+Its mass is a material point of that node at the damper's centre of mass (its weight, its
+inertia ``m r²`` about the hinge and its inertial coupling with the bundle's translations
+through the pin) and its own rotary inertia a body. The node's tilts are fixed: the damper
+turns about the line only, and its tilt inertia (a few ``m r²``, against a bundle's tilt
+stiffness of its sub-conductors' ``EA``) is left out.
 """
 
 from __future__ import annotations
@@ -18,6 +29,7 @@ import numpy as np
 from icegallop.conventions import RX
 from icegallop.errors import CaseError
 from icegallop.fem import mesh as fe
+from icegallop.fem.line_mesh import PIN_STIFFNESS
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,4 +145,179 @@ def attach(mesh: fe.Mesh, att: Attachments | None, gravity: float,
     return mesh._replace(points=new, bodies=bodies)
 
 
-__all__ = ["Attachments", "attach", "place_devices"]
+@dataclass(frozen=True, eq=False)
+class Dampers:
+    """Torsional dampers at bundle nodes, each to have a node of its own.
+
+    Attributes
+    ----------
+    bundle : ndarray of int64, shape (k,)
+        The bundle node of every damper, in the numbering without the dampers' nodes.
+    offset : ndarray, shape (k, 3)
+        Its centre of mass from the hinge (the bundle centre), untwisted [m].
+    mass : ndarray, shape (k,)
+        [kg].
+    inertia : ndarray, shape (k,)
+        Its own rotary inertia about the line through its centre of mass [kg·m²].
+    stiffness, damping : ndarray, shape (k,)
+        Its joint's about the line [N·m/rad] (``inf``: rigid) and [N·m·s/rad].
+    """
+
+    bundle: np.ndarray
+    offset: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.bundle.size)
+
+
+def place_dampers(devices, span_x: list[np.ndarray], span_nodes: list[np.ndarray],
+                  element: list[float], what: list[str], gravity: float) -> Dampers:
+    """Where every torsional damper sits (the bundle node at its position, as
+    :func:`place_devices`) and its joint (:meth:`Device.joint
+    <icegallop.model.devices.Device.joint>` at ``gravity`` [m/s²]).
+
+    Raises
+    ------
+    CaseError
+        ``deviceN.position`` not at a bundle node; ``deviceN.frequency`` too low.
+    """
+    at = place_devices(devices, span_x, span_nodes, element, what)
+    joints = np.array([d.joint(gravity) for d in devices], dtype=float).reshape(-1, 2)
+    r2 = np.sum(at.offset ** 2, axis=1)
+    return Dampers(bundle=at.node, offset=at.offset, mass=at.mass,
+                   inertia=np.array([d.rotary_inertia for d in devices], dtype=float)
+                   - at.mass * r2,
+                   stiffness=joints[:, 0], damping=joints[:, 1])
+
+
+def damper_numbering(n: int, bundle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The numbering of ``n`` nodes with a damper's node right after its bundle node (a
+    node's dampers in the order given).
+
+    Parameters
+    ----------
+    n : int
+        Nodes without the dampers'.
+    bundle : ndarray of int, shape (k,)
+
+    Returns
+    -------
+    new : ndarray of int64, shape (n,)
+        The new index of every node.
+    node : ndarray of int64, shape (k,)
+        Every damper's node.
+    """
+    bundle = np.asarray(bundle, dtype=np.int64)
+    before = np.searchsorted(np.sort(bundle), np.arange(n), side="left")
+    new = np.arange(n, dtype=np.int64) + before
+    order = np.argsort(bundle, kind="stable")
+    rank = np.empty(bundle.size, dtype=np.int64)
+    for i, d in enumerate(order):
+        rank[d] = int(np.sum(bundle[order[:i]] == bundle[d]))
+    return new, (new[bundle] + 1 + rank).astype(np.int64)
+
+
+def damper_nodes(X: np.ndarray, theta0: np.ndarray, free: np.ndarray, dampers: Dampers
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Nodal arrays with the dampers' nodes inserted (:func:`damper_numbering`): each at
+    its bundle node's place and rotation, free in the translations and the rotation
+    about the line the bundle node has free.
+
+    Parameters
+    ----------
+    X, theta0 : ndarray, shape (n, 3)
+    free : ndarray of bool, shape (n, 6)
+    dampers : Dampers
+
+    Returns
+    -------
+    X, theta0 : ndarray, shape (n + k, 3)
+    free : ndarray of bool, shape (n + k, 6)
+    new : ndarray of int64, shape (n,)
+        The new index of every node.
+    """
+    n = X.shape[0]
+    new, node = damper_numbering(n, dampers.bundle)
+    N = n + len(dampers)
+    out = []
+    for a in (X, theta0, free):
+        b = np.zeros((N, a.shape[1]), dtype=a.dtype)
+        b[new] = a
+        b[node] = a[dampers.bundle]
+        out.append(b)
+    out[2][node, RX + 1:] = False  # the damper turns about the line only
+    return out[0], out[1], out[2], new
+
+
+def hinge_dampers(mesh: fe.Mesh, dampers: Dampers | None, X: np.ndarray, theta0: np.ndarray,
+                  free: np.ndarray, pin: float, gravity: float) -> fe.Mesh:
+    """The mesh with the dampers' nodes inserted and their points, bodies and joints.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Without the dampers' nodes.
+    dampers : Dampers or None
+        None or empty: the mesh itself.
+    X, theta0 : ndarray, shape (n + k, 3)
+        Every node's reference, the dampers' included (:func:`damper_nodes`).
+    free : ndarray of bool, shape (n + k, 6)
+    pin : float
+        Stiffness of the pins [N/m]; a rigid joint (``inf``) turns on a spring of ``pin``
+        times 1 m² [N·m/rad].
+    gravity : float
+        [m/s²].
+
+    Returns
+    -------
+    Mesh
+        The nodes renumbered (:func:`damper_numbering`); points, bodies and hinges
+        appended after the mesh's own.
+    """
+    if dampers is None or not len(dampers):
+        return mesh
+    new, node = damper_numbering(mesh.X.shape[0], dampers.bundle)
+    m = fe.renumbered(mesh, new, X, theta0, free)
+    k = len(dampers)
+    pts = m.points
+    base = pts.node.size
+    hub = new[dampers.bundle]
+    zero = np.zeros((k, 3))
+    # per damper: the pin's point on the bundle node, its point on the damper's node (both
+    # at the hinge: the gap is linear in the translations) and the damper's centre of mass
+    pnode = np.column_stack([hub, node, node]).ravel()
+    poff = np.stack([zero, zero, dampers.offset], axis=1).reshape(-1, 3)
+    pw = np.column_stack([np.zeros(k), np.zeros(k), dampers.mass * gravity]).ravel()
+    pm = np.column_stack([np.zeros(k), np.zeros(k), dampers.mass]).ravel()
+    new_pts = fe.points(np.r_[pts.node, pnode], np.r_[pts.offset, poff],
+                        np.r_[pts.weight, pw], np.r_[pts.mass, pm])
+    M = np.zeros((k, 6, 6))
+    M[:, RX, RX] = dampers.inertia
+    bods = fe.bodies(np.r_[m.bodies.node, node],
+                     np.concatenate([m.bodies.M.reshape(-1, 6, 6), M]))
+    kr = np.zeros((k, 3))
+    kr[:, 0] = np.where(np.isinf(dampers.stiffness), pin, dampers.stiffness)
+    cr = np.zeros((k, 3))
+    cr[:, 0] = dampers.damping
+    h = m.hinges
+    a = base + 3 * np.arange(k)
+    hngs = fe.hinges(np.r_[h.a, a], np.r_[h.b, a + 1], np.r_[h.kt, np.full(k, pin)],
+                     np.r_[h.kr.reshape(-1, 3), kr], np.r_[h.cr.reshape(-1, 3), cr],
+                     np.r_[h.dX.reshape(-1, 3), zero])
+    return fe.make_mesh(m.X, m.theta0, m.free, new_pts, m.strings, m.torsions, bods, m.grounds,
+                        hngs, consistent=m.consistent)
+
+
+def pin_stiffness(axial_stiffness: float, l0: np.ndarray) -> float:
+    """The stiffness of a damper's pin [N/m]: that of a spacer-damper's
+    (:data:`~icegallop.fem.line_mesh.PIN_STIFFNESS` times the sub-conductor's ``EA/ℓ`` of
+    its shortest element)."""
+    return PIN_STIFFNESS * axial_stiffness / float(np.min(l0))
+
+
+__all__ = ["Attachments", "Dampers", "attach", "damper_nodes", "damper_numbering",
+           "hinge_dampers", "pin_stiffness", "place_dampers", "place_devices"]

@@ -302,6 +302,36 @@ def make_mesh(X, theta0, free, pts: Points, strs: Strings | None = None,
                 pts, strs, tors, bods, grnd, hngs, bool(consistent), w)
 
 
+def renumbered(mesh: Mesh, new: np.ndarray, X: np.ndarray, theta0: np.ndarray,
+               free: np.ndarray) -> Mesh:
+    """``mesh`` with its node ``j`` renumbered ``new[j]`` among more nodes (nodes inserted
+    between them: the devices' own nodes beside their bundle nodes, so that the band stays
+    narrow), its points, elements and bandwidth following.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    new : ndarray of int, shape (n,)
+        The new index of every node (increasing).
+    X, theta0 : ndarray, shape (N, 3)
+        Reference positions and rotations of all ``N ≥ n`` nodes (``X[new]`` is
+        ``mesh.X``).
+    free : ndarray of bool, shape (N, 6)
+
+    Returns
+    -------
+    Mesh
+        Every point and element as before (the same indices), on the renumbered nodes.
+    """
+    new = _i(new)
+    pts, tor, bod, grd = mesh.points, mesh.torsions, mesh.bodies, mesh.grounds
+    return make_mesh(X, theta0, free, pts._replace(node=_i(new[pts.node])), mesh.strings,
+                     tor._replace(a=_i(new[tor.a]), b=_i(new[tor.b])),
+                     bod._replace(node=_i(new[bod.node])),
+                     grd._replace(node=_i(new[grd.node])), mesh.hinges,
+                     consistent=mesh.consistent)
+
+
 def make_work(mesh: Mesh) -> Work:
     """Work buffers of the force kernels for ``mesh``."""
     n = mesh.X.shape[0]

@@ -29,10 +29,20 @@ from icegallop.errors import CaseError, PlausibilityWarning
 from icegallop.fem import mesh as fe
 from icegallop.fem.banded import band_matrix
 from icegallop.fem.blocktri import BlockTri
-from icegallop.fem.devices import Attachments, attach, place_devices
+from icegallop.fem.devices import (
+    Attachments,
+    Dampers,
+    attach,
+    damper_nodes,
+    damper_numbering,
+    hinge_dampers,
+    pin_stiffness,
+    place_dampers,
+    place_devices,
+)
 from icegallop.fem.equilibrium import settle
 from icegallop.fem.spacers import SpacerMesh, spacer_mesh
-from icegallop.model.devices import clamped
+from icegallop.model.devices import clamped, hinged
 from icegallop.model.line import Accretion, Bundle, Conductor, Fem, Line, Spacers, Span
 
 
@@ -194,6 +204,11 @@ class Structure:
     devices : Attachments or None
         Devices clamped to bundle nodes (:mod:`icegallop.fem.devices`), their points and
         bodies appended to the mesh.
+    dampers : Dampers or None
+        Torsional dampers, each on a node of its own numbered right after its bundle node
+        (:func:`~icegallop.fem.devices.damper_numbering`): ``X``, ``free``, ``theta0``
+        and every nodal array are then over all the nodes, the dampers' included, and
+        :attr:`own_nodes` are the others (the stations', or the spacer mesh's).
     settlement : ndarray, shape (n, 6)
         The no-wind equilibrium (the reference) measured from the untwisted catenary of
         the form finding, with the ice weight on the axes [m, rad]; zero unless ``ice``
@@ -217,6 +232,7 @@ class Structure:
     gravity: float = STANDARD_GRAVITY
     spacers: SpacerMesh | None = None
     devices: Attachments | None = None
+    dampers: Dampers | None = None
 
     def __post_init__(self) -> None:
         if self.theta0 is None:
@@ -224,12 +240,20 @@ class Structure:
         if self.settlement is None:
             object.__setattr__(self, "settlement", np.zeros((self.X.shape[0], NODE_DOFS)))
 
+    @cached_property
+    def own_nodes(self) -> np.ndarray:
+        """The nodes that are not a torsional damper's, in order, shape (n - k,): the
+        stations (without spacers) or the spacer mesh's nodes."""
+        if self.dampers is None:
+            return np.arange(self.n_nodes)
+        return damper_numbering(self.n_nodes - len(self.dampers), self.dampers.bundle)[0]
+
     @property
     def weight_moment(self) -> np.ndarray:
-        """Moment of the eccentric ice's weight at every node, shape (n, 3) [N·m] (zero
+        """Moment of the eccentric ice's weight at every station, shape (ns, 3) [N·m] (zero
         without eccentric ice); see :class:`EccentricIce`."""
         if self.ice is None:
-            return np.zeros((self.n_nodes, 3))
+            return np.zeros((self.n_stations, 3))
         return self.ice.weight_moment
 
     @property
@@ -253,15 +277,18 @@ class Structure:
         """Bundle-centre positions of the stations at the reference [m], shape (ns, 3)
         (``X`` without spacers)."""
         if self.spacers is None:
-            return self.X
+            return self.X[self.own_nodes]
         return np.column_stack([self.chain.x, np.zeros(self.n_stations), self.chain.z])
 
     def sections(self, values: np.ndarray) -> np.ndarray:
         """Nodal values (nodes on the second-last axis, ``(..., n, k)``) as the values of
         the bundle sections at the stations, ``(..., ns, k)``: the nodes themselves
         without spacers; with them, at a sub-conductor station the mean of its
-        sub-conductors (the centroid's translations, the mean torsion)."""
+        sub-conductors (the centroid's translations, the mean torsion). A torsional damper's
+        node is none of a section's."""
         values = np.asarray(values)
+        if self.dampers is not None:
+            values = values[..., self.own_nodes, :]
         if self.spacers is None:
             return values
         return np.einsum("sn,...nk->...sk", self.spacers.layout.section_matrix(), values)
@@ -314,16 +341,20 @@ class Structure:
         points and its own rotary inertia in the torsion elements.
 
         With spacers it is :attr:`SpacerMesh.mesh`. Devices add their points and bodies
-        (:func:`~icegallop.fem.devices.attach`).
+        (:func:`~icegallop.fem.devices.attach`); torsional dampers their nodes, points,
+        bodies and joints (:func:`~icegallop.fem.devices.hinge_dampers`).
         """
-        return attach(self._own_mesh(), self.devices, self.gravity)
+        mesh = attach(self._own_mesh(), self.devices, self.gravity)
+        return hinge_dampers(mesh, self.dampers, self.X, self.theta0, self.free,
+                             pin_stiffness(self.axial_stiffness, self.l0), self.gravity)
 
     def _own_mesh(self) -> fe.Mesh:
         """The mesh of the conductors, spacers and ice (without the devices)."""
+        own = self.own_nodes
+        X, theta0 = np.ascontiguousarray(self.X[own]), np.ascontiguousarray(self.theta0[own])
         if self.spacers is not None:
-            return self.spacers.mesh._replace(X=np.ascontiguousarray(self.X),
-                                              theta0=np.ascontiguousarray(self.theta0))
-        n, nc = self.n_nodes, self.n_subconductors
+            return self.spacers.mesh._replace(X=X, theta0=theta0)
+        n, nc = own.size, self.n_subconductors
         node = np.repeat(np.arange(n), nc)
         offset = np.tile(self.offsets, (n, 1))
         weight = np.repeat(self.wnode, nc)
@@ -353,7 +384,7 @@ class Structure:
         strs = fe.strings(a, b, l0, ea, mu)
         tors = fe.torsions(np.arange(n - 1), np.arange(1, n), self.l0,
                            np.full(n - 1, nc * self.torsional_stiffness), np.full(n - 1, rj))
-        return fe.make_mesh(self.X, self.theta0, self.free, pts, strs, tors,
+        return fe.make_mesh(X, theta0, self.free[own], pts, strs, tors,
                             consistent=not self.lumped)
 
     def wind_points(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -373,7 +404,7 @@ class Structure:
             sm = self.spacers
             return sm.wind_point, sm.wind_trib, sm.wind_subconductor
         nc = self.n_subconductors
-        nodes = np.flatnonzero(self.free.any(axis=1))
+        nodes = np.flatnonzero(self.free[self.own_nodes].any(axis=1))  # the stations
         point = (nodes[:, None] * nc + np.arange(nc)[None, :]).ravel()
         trib = np.repeat(self.tributary_length[nodes], nc)
         sub = np.tile(np.arange(nc), nodes.size)
@@ -417,11 +448,10 @@ class Structure:
     def interpolate(self, values: np.ndarray, x: float) -> np.ndarray:
         """Linear interpolation of a nodal array (first axis = nodes) at span position x
         (with spacers, between the sections of :meth:`sections`)."""
-        xs = self.x
-        if self.spacers is not None:
+        xs = self.section_X[:, 0] if self.spacers is None else self.station_x
+        if self.spacers is not None or self.dampers is not None:
             v = np.asarray(values)
             values = self.sections(v.reshape(v.shape[0], -1)).reshape(-1, *v.shape[1:])
-            xs = self.station_x
         i = int(np.clip(np.searchsorted(xs, x) - 1, 0, len(xs) - 2))
         t = (x - xs[i]) / (xs[i + 1] - xs[i])
         return (1.0 - t) * values[i] + t * values[i + 1]
@@ -573,10 +603,11 @@ def _build(conductor: Conductor, bundle: Bundle, span: Span, fem: Fem,
 
 
 def _with_devices(st: Structure, devices: tuple, span: Span) -> Structure:
-    """``st`` with ``devices`` clamped to its bundle nodes and their weight hung on it: the
-    unstressed lengths kept, the new no-wind equilibrium the reference (:func:`_settle`)."""
-    devices = clamped(devices)
-    if not devices:
+    """``st`` with ``devices`` clamped to its bundle nodes or hinged to them (torsional
+    dampers, on nodes of their own) and their weight hung on it: the unstressed lengths
+    kept, the new no-wind equilibrium the reference (:func:`_settle`)."""
+    rigid, turning = clamped(devices), hinged(devices)
+    if not rigid and not turning:
         return st
     if st.spacers is not None:
         lay = st.spacers.layout
@@ -587,7 +618,15 @@ def _with_devices(st: Structure, devices: tuple, span: Span) -> Structure:
         x, what = st.station_x, "a node"
     nodes = nodes.copy()
     nodes[[0, -1]] = -1  # not on a dead-end clamp
-    att = place_devices(devices, [x - x[0]], [nodes], [span.element_length], [what])
+    where = ([x - x[0]], [nodes], [span.element_length], [what])
+    att = place_devices(rigid, *where) if rigid else None
+    if turning:
+        dam = place_dampers(turning, *where, gravity=st.gravity)
+        X, theta0, free, new = damper_nodes(st.X, st.theta0, st.free, dam)
+        settled = np.zeros((X.shape[0], NODE_DOFS))
+        settled[new] = st.settlement
+        settled[damper_numbering(new.size, dam.bundle)[1]] = st.settlement[dam.bundle]
+        st = replace(st, X=X, theta0=theta0, free=free, settlement=settled, dampers=dam)
     return _settle(replace(st, devices=att), key="device")
 
 

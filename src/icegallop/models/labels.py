@@ -86,8 +86,10 @@ def label_modes(structure: Structure, M, shapes: np.ndarray) -> list[ModeLabel]:
     -------
     list of ModeLabel
     """
-    mdiag = np.einsum("jii->ji", M.D)  # (n, 6) mass of every DoF
-    interior = structure.free.any(axis=1)
+    bundle = structure.own_nodes  # the bundle's nodes (a torsional damper's left out)
+    mdiag = np.einsum("jii->ji", M.D)[bundle]  # (n, 6) mass of every DoF
+    shapes = np.asarray(shapes)[:, bundle]
+    interior = structure.free[bundle].any(axis=1)
     spacers = structure.spacers is not None
     if spacers:
         interior = np.ones(structure.n_stations, dtype=bool)
@@ -110,7 +112,7 @@ def label_modes(structure: Structure, M, shapes: np.ndarray) -> list[ModeLabel]:
         subspan = False
         if spacers:
             subspan = relative > sum(energy.values())
-            c = structure.sections(phi)[interior, comp]
+            c = (structure.spacers.layout.section_matrix() @ phi)[interior, comp]
         else:
             c = phi[interior, comp]
         mirrored = c[::-1]

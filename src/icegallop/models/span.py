@@ -43,17 +43,18 @@ def span_stations(st: Structure, stations=STATIONS) -> tuple[Station, ...]:
     tuple of Station
     """
     out = []
-    sx = st.x if st.spacers is None else st.station_x
+    own = st.own_nodes  # the stations' nodes (a torsional damper's left out)
+    sx = st.section_X[:, 0] if st.spacers is None else st.station_x
     for name, frac in stations:
         xs = frac * st.length
         i = int(np.clip(np.searchsorted(sx, xs) - 1, 0, sx.size - 2))
         w = (xs - sx[i]) / (sx[i + 1] - sx[i])
         if st.spacers is None:
-            nodes, weights = np.array([i, i + 1]), np.array([1.0 - w, w])
+            nodes, weights = own[[i, i + 1]], np.array([1.0 - w, w])
         else:
             first = st.spacers.layout.first
-            a = np.arange(first[i], first[i + 1])
-            b = np.arange(first[i + 1], first[i + 2])
+            a = own[first[i]:first[i + 1]]
+            b = own[first[i + 1]:first[i + 2]]
             nodes = np.r_[a, b]
             weights = np.r_[np.full(a.size, (1.0 - w) / a.size), np.full(b.size, w / b.size)]
         out.append(Station(name, float(xs), nodes.astype(np.int64), weights))

@@ -88,8 +88,8 @@ def plot_equilibrium(ax, model) -> None:
     from icegallop.conventions import rotation_deg_from_theta_x
 
     st = model.structure
-    rot = rotation_deg_from_theta_x(st.settlement[:, 3])
-    ax.plot(st.x, rot, color=COLORS["torsional"], label="rotation")
+    rot = rotation_deg_from_theta_x(st.sections(st.settlement)[:, 3])
+    ax.plot(st.section_X[:, 0], rot, color=COLORS["torsional"], label="rotation")
     eq = model.equilibrium_report()["stations"]
     for name, frac in (("mid", 0.5), ("quarter", 0.25)):
         ax.plot([frac * st.length], [eq[name]["rotation_deg"]], "o", color=COLORS["torsional"],
