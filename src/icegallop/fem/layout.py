@@ -13,6 +13,9 @@ or *sub-conductor nodes* (role :data:`SUBCONDUCTOR`)
     one node per sub-conductor at its offset, with three translations and its own torsion,
     between spacers.
 
+A torsional damper (role :data:`DEVICE`) is a node of its own numbered right after the
+section node it is hinged to, at that station.
+
 Nodes are numbered station by station (a station's nodes side by side), so that an element
 couples nodes at most about ``Nc`` apart; nodes that belong to no station — the tower ends
 of suspension strings (role :data:`ANCHOR`, fixed) — come last.
@@ -31,7 +34,7 @@ import numpy as np
 import scipy.sparse as sp
 
 #: node roles
-SECTION, SUBCONDUCTOR, ARM, ANCHOR = 0, 1, 2, 3
+SECTION, SUBCONDUCTOR, ARM, ANCHOR, DEVICE = 0, 1, 2, 3, 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,7 +48,8 @@ class Layout:
     subconductor : ndarray of int64, shape (n,)
         Sub-conductor of every sub-conductor or arm node; −1 otherwise.
     role : ndarray of int64, shape (n,)
-        :data:`SECTION`, :data:`SUBCONDUCTOR`, :data:`ARM` or :data:`ANCHOR`.
+        :data:`SECTION`, :data:`SUBCONDUCTOR`, :data:`ARM`, :data:`ANCHOR` or
+        :data:`DEVICE` (a torsional damper's own node, beside its section node).
     first : ndarray of int64, shape (ns + 1,)
         The nodes of station ``i`` are ``first[i]:first[i + 1]``.
     station_span : ndarray of int64, shape (ns,)
@@ -128,6 +132,37 @@ class Layout:
         shape = v.shape
         out = self._section_operator @ v.reshape(shape[0], -1)
         return np.moveaxis(np.asarray(out).reshape(self.n_stations, *shape[1:]), 0, -2)
+
+    def with_nodes(self, new: np.ndarray, node: np.ndarray, bundle: np.ndarray,
+                   role: int = DEVICE) -> Layout:
+        """The layout with nodes inserted (a torsional damper's beside its section node).
+
+        Parameters
+        ----------
+        new : ndarray of int, shape (n,)
+            The new index of every node.
+        node, bundle : ndarray of int, shape (k,)
+            Every inserted node (new numbering) and the node it belongs with (old
+            numbering): its station.
+        role : int
+
+        Returns
+        -------
+        Layout
+        """
+        N = new.size + node.size
+        station = np.full(N, -1, dtype=np.int64)
+        sub = np.full(N, -1, dtype=np.int64)
+        roles = np.full(N, role, dtype=np.int64)
+        station[new], sub[new], roles[new] = self.station, self.subconductor, self.role
+        station[node] = self.station[bundle]
+        ns = self.n_stations
+        first = np.r_[[int(np.flatnonzero(station == i)[0]) for i in range(ns)],
+                      int(np.flatnonzero(station >= 0)[-1]) + 1].astype(np.int64)
+        return Layout(station=station, subconductor=sub, role=roles, first=first,
+                      station_span=self.station_span, span_first=self.span_first,
+                      spacer_stations=self.spacer_stations,
+                      support_stations=self.support_stations)
 
     def span_stations(self, i: int) -> np.ndarray:
         """The stations of span ``i`` (from 0), both supports included."""

@@ -37,7 +37,17 @@ from icegallop import bounds
 from icegallop.conventions import NODE_DOFS, RY, RZ
 from icegallop.errors import CaseError
 from icegallop.fem import mesh as fe
-from icegallop.fem.devices import Attachments, attach, place_devices
+from icegallop.fem.devices import (
+    Attachments,
+    Dampers,
+    attach,
+    damper_nodes,
+    damper_numbering,
+    hinge_dampers,
+    pin_stiffness,
+    place_dampers,
+    place_devices,
+)
 from icegallop.fem.equilibrium import rebased, settle
 from icegallop.fem.layout import SECTION
 from icegallop.fem.line_mesh import (
@@ -51,7 +61,7 @@ from icegallop.fem.line_mesh import (
     SupportPlan,
     line_mesh,
 )
-from icegallop.model.devices import clamped
+from icegallop.model.devices import clamped, hinged
 from icegallop.model.line import Line, Span
 
 #: tolerance of the stringing chains' fixed point on the unstressed lengths, relative to
@@ -411,8 +421,9 @@ def _check_stringing(line: Line, i: int, H: float, m: float) -> None:
         raise CaseError(key + exc.key[len("span"):], exc.problem) from None
 
 
-def _place(line: Line, lm: LineMesh, sx: np.ndarray) -> Attachments:
-    """Where the line's devices sit: a span's section nodes between its supports."""
+def _sites(line: Line, lm: LineMesh, sx: np.ndarray) -> tuple[list, list, list, list]:
+    """Where the line's devices may sit: a span's section nodes between its supports (the
+    arguments of :func:`~icegallop.fem.devices.place_devices` after the devices)."""
     lay = lm.layout
     xs, nodes, el, what = [], [], [], []
     for i, sp in enumerate(line.all_spans):
@@ -428,7 +439,30 @@ def _place(line: Line, lm: LineMesh, sx: np.ndarray) -> Attachments:
         el.append(sp.element_length)
         has_spacers = line.span_spacers(i) is not None
         what.append("a spacer" if has_spacers else "a node")
-    return place_devices(clamped(line.devices), xs, nodes, el, what)
+    return xs, nodes, el, what
+
+
+def _place(line: Line, lm: LineMesh, sx: np.ndarray) -> Attachments:
+    """The line's clamped devices at their section nodes."""
+    return place_devices(clamped(line.devices), *_sites(line, lm, sx))
+
+
+def _hinge(line: Line, lm: LineMesh, sx: np.ndarray, plan: Plan) -> LineMesh:
+    """The line mesh with its torsional dampers, each on a node of its own right after its
+    section node (:func:`~icegallop.fem.devices.hinge_dampers`): the layout, the supports'
+    nodes and the mesh renumbered."""
+    dam: Dampers = place_dampers(hinged(line.devices), *_sites(line, lm, sx),
+                                 gravity=plan.gravity)
+    m = lm.mesh
+    X, theta0, free, new = damper_nodes(m.X, m.theta0, m.free, dam)
+    node = damper_numbering(new.size, dam.bundle)[1]
+    mesh = hinge_dampers(m, dam, X, theta0, free, pin_stiffness(plan.axial_stiffness, plan.l0),
+                         plan.gravity)
+    sups = tuple(replace(s, node=int(new[s.node]),
+                         anchor=int(new[s.anchor]) if s.anchor >= 0 else -1)
+                 for s in lm.supports)
+    return replace(lm, mesh=mesh, layout=lm.layout.with_nodes(new, node, dam.bundle),
+                   supports=sups)
 
 
 def build_section(line: Line) -> SectionStructure:
@@ -448,6 +482,8 @@ def build_section(line: Line) -> SectionStructure:
     lm = line_mesh(plan)
     if clamped(line.devices):
         lm = replace(lm, mesh=attach(lm.mesh, _place(line, lm, sx), plan.gravity))
+    if hinged(line.devices):
+        lm = _hinge(line, lm, sx, plan)
     nc = plan.offsets.shape[0]
     force_scale = nc * (float(plan.weight.max())
                         + 1e-4 * max(float(c.tension.max()) for c in chains))
