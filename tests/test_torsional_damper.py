@@ -90,8 +90,9 @@ def test_the_damper_is_the_bundle_with_its_joint_added_by_hand(line, c):
     """Every complex mode below 6 Hz of the span with a balanced damper at midspan (its
     own node, pin, numbering, joint kernel and dashpot) equals that of the bundle's own
     matrices with the damper's one DoF added by hand. The pin is a penalty 1e3 times the
-    sub-conductors' ``EA/ℓ``: the modes agree to its compliance, measured 4e-8; bound
-    1e-6. The dashpot damps the torsional pair by a few per cent, the others not at all."""
+    sub-conductors' ``EA/ℓ``: the modes agree to its compliance, measured 4e-9 in
+    frequency and 2e-12 in damping ratio; bound 1e-6. The dashpot damps the modes that
+    turn the damper against its hub (up to 0.29 here), the others not at all."""
     m, J, k = 5.0, 0.4, 60.0
     base = as_model(_with(line, Device(type="mass", position=MID, mass=m)))
     hub = int(np.argmin(np.abs(base.X[:, 0] - MID)))
@@ -110,9 +111,10 @@ def test_a_tuned_damper_splits_the_torsional_mode_as_den_hartog_s_two_dof_system
     """A damper of 2 % of the 1-loop torsional mode's modal inertia at midspan, given by
     its tuning (``frequency`` f/(1+μ), ``damping_ratio`` √(3μ/8(1+μ)³), Den Hartog's
     optimum), against the two-DoF system of that mode and the damper: both complex modes
-    within 0.5 % in frequency (measured 0.13 %: the other torsional modes, at three times
-    the frequency and more, left out of the two DoF) and 5 % in damping ratio. At the
-    optimum both modes are damped alike, ~√(μ/2)/... a tenth each."""
+    within 0.5 % in frequency (measured 0.15 %: the other torsional modes, at three times
+    the frequency and more, are left out of the two DoF) and 5 % in damping ratio
+    (measured 1.3 and 2.9 %). At the optimum both modes of the pair are damped alike,
+    0.042 each (about half of ``ζ_opt``)."""
     m = 5.0
     base = _with(line, Device(type="mass", position=MID, mass=m))
     modes = modal_analysis(base, count=12)
@@ -141,14 +143,14 @@ def test_a_tuned_damper_splits_the_torsional_mode_as_den_hartog_s_two_dof_system
 def test_a_rigid_joint_is_the_clamped_mass(line, where):
     """``stiffness = inf``: the damper turns with its bundle node, the clamped added mass of
     the same mass and rotary inertia (on a span, on a spacer of a span with spacers, on a
-    line section's node, on a circuit's phase). Frequencies to 1e-6 (measured 1e-7: the
-    pin and the rigid joint are penalties 1e3 times the conductor's ``EA/ℓ``)."""
+    line section's node, on a circuit's phase). Frequencies to 1e-6 (measured 1e-8 to
+    2e-7: the pin and the rigid joint are penalties 1e3 times the conductor's ``EA/ℓ``)."""
     rigid = dict(mass=8.0, rotary_inertia=0.9)
     if where in ("span", "spacers"):
         if where == "spacers":
+            spacers = load_case(EXAMPLES / "benchmark-8-spacers.toml").spacers
             line = dataclasses.replace(
-                line, spacers=dataclasses.replace(
-                    load_case(EXAMPLES / "benchmark-8-spacers.toml").spacers, positions=(10.0, MID, 30.0)))
+                line, spacers=dataclasses.replace(spacers, positions=(10.0, MID, 30.0)))
         place = {"position": MID}
     elif where == "section":
         line = load_case(EXAMPLES / "two-span-section.toml")
@@ -167,8 +169,10 @@ def test_a_rigid_joint_is_the_clamped_mass(line, where):
 def test_a_rigid_eccentric_damper_is_the_clamped_pendulum(line):
     """An eccentric damper (20 kg, 0.3 m off the hinge, turned 25° off hanging down) on a
     rigid joint: a detuning pendulum with its bob's own rotary inertia clamped beside it.
-    Its weight's moment twists the span alike (stations' rotations to 1e-6 of the twist)
-    and the frequencies agree to 1e-6 (the penalties' compliance, measured ~1e-7)."""
+    Its weight's moment twists the span alike (stations' rotations to 1e-6 of the twist,
+    measured 3e-9) and the frequencies agree to 1e-5: the pin's compliance lowers a mode
+    by about ``(ω/ω_pin)²`` of the damper's share of it, with ``ω_pin = √(k_pin/m)`` ≈ 2e4
+    rad/s for 20 kg — 1e-6 at the tenth mode's 6 Hz (measured 9.7e-7)."""
     m, arm, d, J0 = 20.0, 0.3, 25.0, 0.15
     hinge = _damper(mass=m, arm=arm, direction=d, rotary_inertia=J0 + m * arm ** 2,
                     stiffness=INF)
@@ -181,14 +185,14 @@ def test_a_rigid_eccentric_damper_is_the_clamped_pendulum(line):
         assert abs(rb) > 0.1 and ra == pytest.approx(rb, rel=1e-6)
     fa = modal_analysis(a, count=10).frequency_hz
     fb = modal_analysis(b, count=10).frequency_hz
-    np.testing.assert_allclose(fa, fb, rtol=1e-6)
+    np.testing.assert_allclose(fa, fb, rtol=1e-5)
 
 
 def test_an_eccentric_damper_s_weight_stiffens_its_joint_by_m_g_r(line):
     """Hanging straight down, the damper's weight on its arm adds ``m g r`` to its joint's
     stiffness about the hinge: the tangent's diagonal on the damper's twist is ``k + m g
     r`` (its points are the pin's, at the hinge, and its centre of mass; round-off:
-    1e-9), and the frequency it is tuned to counts it."""
+    bound 1e-9, measured 0), and the frequency it is tuned to counts it."""
     m, arm, k = 12.0, 0.25, 40.0
     model = as_model(_with(line, _damper(mass=m, arm=arm, rotary_inertia=1.0, stiffness=k)))
     node = int(model.mesh.points.node[model.mesh.hinges.b[-1]])
@@ -213,10 +217,11 @@ def test_a_massless_damper_changes_nothing(line):
 @pytest.mark.parametrize("c", [0.0, 0.5])
 def test_a_free_swing_keeps_its_energy_or_loses_what_the_dashpot_takes(line, c):
     """A free swing (no wind, no Rayleigh damping) of the mode in which the damper turns
-    most against its hub, 0.3 rad of relative rotation: without a dashpot the energy is
-    kept to 1e-4 of the motion's (measured ~1e-6: the trapezoidal rule at Δt = 5 ms on
-    a nearly linear motion and the residual tolerance), with one the energy lost is
-    ``∫ c (φ̇ − θ̇)² dt`` to 2e-3 (the quadrature of the rate on the steps, (ωΔt)²/12)."""
+    most against its hub (the 3-loop torsional mode at 2 Hz), 0.3 rad of relative
+    rotation: without a dashpot the energy is kept to 1e-4 of the motion's (measured
+    3e-7: the trapezoidal rule at Δt = 2.5 ms and the residual tolerance), with one the
+    energy lost (96 % of it in 3 s) is ``∫ c (φ̇ − θ̇)² dt`` to 1e-3 (measured 2.6e-4,
+    1.0e-3 at Δt = 5 ms: the quadrature of the rate on the steps, second order in Δt)."""
     from icegallop.analysis.timedomain import SimulationSettings, simulate
 
     m = as_model(_with(line, _damper(mass=5.0, rotary_inertia=0.4, stiffness=60.0,
@@ -227,7 +232,7 @@ def test_a_free_swing_keeps_its_energy_or_loses_what_the_dashpot_takes(line, c):
     rel = np.abs(modes.shapes[:, b, RX] - modes.shapes[:, a, RX])
     j = int(np.argmax(rel))
     u0 = modes.shapes[j] * (0.3 / rel[j])
-    s = SimulationSettings(duration=3.0, dt=0.005, output_dt=0.005, snapshot_dt=0.005,
+    s = SimulationSettings(duration=3.0, dt=0.0025, output_dt=0.0025, snapshot_dt=0.0025,
                            perturbation=0.0)
     run = simulate(m, 0.0, s, initial=(u0, np.zeros_like(u0)), aerodynamics=False,
                    estimate_settling=False)
@@ -240,8 +245,8 @@ def test_a_free_swing_keeps_its_energy_or_loses_what_the_dashpot_takes(line, c):
     if c == 0.0:
         assert miss < 1e-4 * swing
     else:
-        assert lost[-1] > 0.05 * swing
-        assert miss < 2e-3 * lost[-1]
+        assert lost[-1] > 0.5 * swing
+        assert miss < 1e-3 * lost[-1]
 
 
 def test_a_damper_runs_in_every_analysis_and_writes_back_to_its_case():
@@ -249,8 +254,10 @@ def test_a_damper_runs_in_every_analysis_and_writes_back_to_its_case():
     static states in wind, the stability's complex modes (at no wind, the modes of the
     model's own matrices: frequencies to 1e-6, damping ratios to 1e-5: two eigensolvers'
     round-off on a spectrum spread over the pin's stiffness), the energy method on its
-    modal basis (every mode below the cutoff) and a short run, every state finite; the damper's node is never read as a station or a section, and the
-    case's text gives the same damper back."""
+    modal basis (every mode below the cutoff) and a short run, every state finite; the
+    damper's node is never read as a station or a section, and the case's text gives the
+    same damper back. Its split pair is labelled ``1-loop torsional`` and ``1-loop
+    torsional (2)``, and the true 3-loop torsional mode keeps its label."""
     from icegallop.analysis.energy import energy_balance
     from icegallop.analysis.stability import stability
     from icegallop.analysis.static import static_wind
@@ -273,8 +280,15 @@ def test_a_damper_runs_in_every_analysis_and_writes_back_to_its_case():
     np.testing.assert_allclose(np.abs(lam) / (2.0 * math.pi), f[:lam.size], rtol=1e-6)
     np.testing.assert_allclose(-lam.real / np.abs(lam), z[:lam.size], rtol=1e-5)
     en = energy_balance(ln, [10.0])
-    below = modal_analysis(model, count=40).frequency_hz < model.modal_cutoff_hz
+    modes = modal_analysis(model, count=40)
+    below = modes.frequency_hz < model.modal_cutoff_hz
     assert en.diagnostics.counters["basis_modes"] == int(below.sum())  # the damper's too
+    texts = [lab.text for lab in modes.labels]
+    assert len(set(texts)) == len(texts)
+    pair = [modes.frequency_hz[texts.index(t)] for t in ("1-loop torsional",
+                                                         "1-loop torsional (2)")]
+    assert pair[0] < 0.336 < pair[1]  # either side of the bare span's 0.3358 Hz
+    assert modes.frequency_hz[texts.index("3-loop torsional")] > 0.5
     run = simulate(ln, 10.0, SimulationSettings(duration=1.0, dt=0.01))
     assert np.isfinite(run.summary()["mid"]["vertical_ptp_m"])
 

@@ -230,7 +230,7 @@ class Device:
             raise CaseError(f"{k}.phase", f"must be a phase's name, got {self.phase!r}")
         if self.type != "interphase" and self.phases is not None:
             raise CaseError(f"{k}.phases", f"does not apply to a {self.type!r} device")
-        for name in ("end", "coefficients") + JOINT_KEYS:
+        for name in ("end", "coefficients", *JOINT_KEYS):
             if name not in DEVICE_KEYS[self.type] and getattr(self, name) is not None:
                 raise CaseError(f"{k}.{name}", f"does not apply to a {self.type!r} device "
                                                f"(its keys: type, span, position, "

@@ -9,7 +9,12 @@ end lobes), so every symmetric mode is numbered by its rank among the symmetric 
 the same direction: the first is the 1-loop mode, the second the 3-loop mode, and so on
 (for the undistorted horizontal modes this is the same as counting half-waves). This is
 the labelling of Table 4 of the benchmark paper, where the 1-loop vertical mode at
-0.399 Hz lies above the 2-loop ones.
+0.399 Hz lies above the 2-loop ones. A tuned torsional damper splits the mode it is tuned
+to into two of one shape on the bundle (the damper turning with or against it): on a model
+with dampers, a symmetric mode whose shape along the line is that of an earlier one of the
+same direction (MAC above :data:`SAME_SHAPE`) takes its loops instead of the next rank,
+and the labels of such a model are numbered where they repeat (``"1-loop torsional
+(2)"``).
 
 With spacers the loops are counted on the bundle sections
 (:meth:`~icegallop.fem.structure.Structure.sections`); a mode in which most of the
@@ -21,15 +26,35 @@ sub-conductors' own twist about their axes between spacers is ``"sub-conductor t
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from icegallop.conventions import RX, RY, RZ, UX, UY, UZ
+from icegallop.fem.layout import DEVICE
 from icegallop.fem.structure import Structure
 
 _COMPONENTS = {"horizontal": (UY,), "vertical": (UZ,), "torsional": (RX,),
                "longitudinal": (UX,), "tilt": (RY, RZ)}
+#: the modal assurance criterion above which two symmetric modes of one direction share a
+#: shape along the line (a damper's split pair: ~1; two ranks apart: ~0)
+SAME_SHAPE = 0.8
+
+
+def _symmetric_loops(c: np.ndarray, seen: list, pairs: bool) -> int:
+    """The loops of a symmetric mode whose dominant component along the line is ``c``:
+    ``2 r − 1`` for the ``r``-th shape of its direction (``seen``: the earlier modes' ``(c,
+    loops)``, appended to), or with ``pairs`` the loops of an earlier mode of the same
+    shape (:data:`SAME_SHAPE`)."""
+    if pairs:
+        for prev, loops in seen:
+            den = float(np.dot(prev, prev) * np.dot(c, c))
+            if den > 0.0 and float(np.dot(prev, c)) ** 2 > SAME_SHAPE * den:
+                seen.append((c, loops))
+                return loops
+    loops = 2 * len({lp for _, lp in seen}) + 1
+    seen.append((c, loops))
+    return loops
 
 
 @dataclass(frozen=True)
@@ -95,7 +120,8 @@ def label_modes(structure: Structure, M, shapes: np.ndarray) -> list[ModeLabel]:
         interior = np.ones(structure.n_stations, dtype=bool)
         interior[[0, -1]] = False
     labels = []
-    sym_count: dict[str, int] = {}
+    seen: dict[str, list] = {}
+    pairs = structure.dampers is not None
     for phi in shapes:
         own = 0.0
         if spacers:
@@ -118,9 +144,7 @@ def label_modes(structure: Structure, M, shapes: np.ndarray) -> list[ModeLabel]:
         mirrored = c[::-1]
         symmetric = bool(np.linalg.norm(c - mirrored) < np.linalg.norm(c + mirrored))
         if symmetric and direction in ("vertical", "torsional", "longitudinal", "horizontal"):
-            rank = sym_count.get(direction, 0) + 1
-            sym_count[direction] = rank
-            loops = 2 * rank - 1
+            loops = _symmetric_loops(c, seen.setdefault(direction, []), pairs)
         else:
             loops = _half_waves(c)
         # the sub-conductors twisting about their own axes between spacers (not a sub-span
@@ -129,7 +153,18 @@ def label_modes(structure: Structure, M, shapes: np.ndarray) -> list[ModeLabel]:
         labels.append(ModeLabel(direction=direction, loops=loops, symmetric=symmetric,
                                 shares=shares, subspan=subspan or twist,
                                 name="sub-conductor twist" if twist else None))
-    return labels
+    return _numbered(labels) if pairs else labels
+
+
+def _numbered(labels: list[ModeLabel]) -> list[ModeLabel]:
+    """Labels made unique: the second mode of one text (a damper's split pair, e.g.) is
+    ``"1-loop torsional (2)"``, the third ``"(3)"``."""
+    count: dict[str, int] = {}
+    out = []
+    for lab in labels:
+        n = count[lab.text] = count.get(lab.text, 0) + 1
+        out.append(lab if n == 1 else replace(lab, name=f"{lab.text} ({n})"))
+    return out
 
 
 def _section_energies(structure: Structure, mdiag: np.ndarray,
@@ -256,7 +291,8 @@ def _station_energies(layout, offsets: np.ndarray, mdiag: np.ndarray,
 def section_labels(layout, offsets: np.ndarray, M, shapes: np.ndarray) -> list[ModeLabel]:
     """Labels of the modes of a line section: the span with the largest share of a mode's
     kinetic energy, then its direction and loops in that span as on a single span
-    (:func:`label_modes`: symmetric modes numbered by rank per span and direction), e.g.
+    (:func:`label_modes`: symmetric modes numbered by rank per span and direction, a
+    damper's split pair sharing one), e.g.
     ``"span2 1-loop vertical"`` or ``"span1 sub-span horizontal"`` (sub-conductors moving
     against each other between spacers), or ``"span1 sub-conductor twist"`` when most of the
     energy is in the sub-conductors' own twist about their axes.
@@ -276,7 +312,8 @@ def section_labels(layout, offsets: np.ndarray, M, shapes: np.ndarray) -> list[M
     mdiag = np.einsum("jii->ji", M.D)
     names = list(_COMPONENTS)
     nsp = layout.n_spans
-    sym_count: dict[tuple[int, str], int] = {}
+    seen: dict[tuple[int, str], list] = {}
+    pairs = bool(np.any(layout.role == DEVICE))
     out = []
     for phi in shapes:
         E, rel, own = _station_energies(layout, offsets, mdiag, phi)
@@ -298,9 +335,7 @@ def section_labels(layout, offsets: np.ndarray, M, shapes: np.ndarray) -> list[M
         mirrored = c[::-1]
         symmetric = bool(np.linalg.norm(c - mirrored) < np.linalg.norm(c + mirrored))
         if symmetric and direction in ("vertical", "torsional", "longitudinal", "horizontal"):
-            rank = sym_count.get((k, direction), 0) + 1
-            sym_count[(k, direction)] = rank
-            loops = 2 * rank - 1
+            loops = _symmetric_loops(c, seen.setdefault((k, direction), []), pairs)
         else:
             loops = _half_waves(c) if c.size else 0
         if own.sum() > 0.5 * (E.sum() + rel.sum()):
@@ -311,4 +346,4 @@ def section_labels(layout, offsets: np.ndarray, M, shapes: np.ndarray) -> list[M
             text = f"sub-span {direction}" if subspan else f"{loops}-loop {direction}"
         out.append(ModeLabel(direction=direction, loops=loops, symmetric=symmetric,
                              shares=shares, subspan=subspan, name=f"span{k + 1} {text}"))
-    return out
+    return _numbered(out) if pairs else out
