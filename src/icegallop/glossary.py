@@ -98,6 +98,11 @@ TERMS: dict[str, str] = {
                          "adds rotary inertia and, hanging, a gravity stiffness to the "
                          "bundle's twist, shifting the torsional frequencies away from the "
                          "vertical ones.",
+    "torsional damper": "A body turning about the line on a damped elastic joint at the "
+                        "bundle (type 'torsional_damper'): tuned near a torsional mode, the "
+                        "bundle's twist drives it and its joint's dashpot takes energy "
+                        "from the twist, splitting the mode into two damped ones (a tuned "
+                        "mass damper on the torsion).",
     "interphase spacer": "An insulating rod between two phases (type 'interphase'), hinged "
                          "at both ends: it holds them apart when they gallop against each "
                          "other and leaves them alone when they move alike.",
