@@ -139,6 +139,44 @@ def test_a_tuned_damper_splits_the_torsional_mode_as_den_hartog_s_two_dof_system
         assert zeta > 0.03  # both modes of the pair take the dashpot's damping
 
 
+def test_den_hartog_s_tuning_flattens_the_torsional_peak(line):
+    """The twist at the hub under a harmonic moment there, near the 1-loop torsional mode,
+    with a damper of μ = 2 % at Den Hartog's optimum: two peaks of one height (his fixed
+    points), the highest ``√(1 + 2/μ)`` times the mode's static twist (his closed form,
+    10.05). The span's other modes add a background the two-DoF theory leaves out: the
+    peaks are equal to 5 % (measured 2.8 %) and the highest within 3 % of the closed form
+    (measured 2.2 %). Tuned to the mode itself instead, the peaks part (12.6 and 8.2) and
+    the highest rises by more than 15 %."""
+    m = 5.0
+    base = _with(line, Device(type="mass", position=MID, mass=m))
+    modes = modal_analysis(base, count=12)
+    i = [lab.text for lab in modes.labels].index("1-loop torsional")
+    fb = float(modes.frequency_hz[i])
+    hub = int(np.argmin(np.abs(modes.model.X[:, 0] - MID)))
+    Jb = 1.0 / modes.shapes[i, hub, RX] ** 2
+    kb = Jb * (2.0 * math.pi * fb) ** 2  # the mode's static twist per moment: 1/kb
+    mu = 0.02
+    zeta = math.sqrt(3.0 * mu / (8.0 * (1.0 + mu) ** 3))
+    w = 2.0 * math.pi * fb * np.linspace(0.85, 1.15, 601)
+    tops = []
+    for f in (fb / (1.0 + mu), fb):
+        model = as_model(_with(line, _damper(mass=m, rotary_inertia=mu * Jb, frequency=f,
+                                             damping_ratio=zeta)))
+        M, K, C = _dense(model)
+        at = int(model.mesh.points.node[model.mesh.hinges.a[-1]])  # the hub
+        t = int(np.flatnonzero(np.flatnonzero(model.free.ravel()) == 6 * at + RX)[0])
+        e = np.zeros(M.shape[0])
+        e[t] = 1.0
+        H = kb * np.array([abs(np.linalg.solve(K - x * x * M + 1j * x * C, e)[t]) for x in w])
+        peaks = H[1:-1][(H[1:-1] > H[:-2]) & (H[1:-1] > H[2:])]
+        assert peaks.size == 2
+        tops.append(peaks)
+    opt, tuned = tops
+    assert opt.min() == pytest.approx(opt.max(), rel=5e-2)
+    assert opt.max() == pytest.approx(math.sqrt(1.0 + 2.0 / mu), rel=3e-2)
+    assert tuned.max() > 1.15 * opt.max() and tuned.min() < 0.85 * tuned.max()
+
+
 @pytest.mark.parametrize("where", ["span", "spacers", "section", "circuit"])
 def test_a_rigid_joint_is_the_clamped_mass(line, where):
     """``stiffness = inf``: the damper turns with its bundle node, the clamped added mass of
