@@ -241,6 +241,30 @@ def test_an_eccentric_damper_s_weight_stiffens_its_joint_by_m_g_r(line):
                                                             rel=1e-12)
 
 
+@pytest.mark.parametrize("where", ["span", "spacers", "section"])
+def test_the_reference_is_an_equilibrium_with_the_damper_s_weight_on_its_pin(line, where):
+    """An eccentric 8 kg damper turned 20° off hanging down: the settled no-wind state is
+    the reference, its pin stretched by the damper's weight over the pin's stiffness (its
+    gap kept with the pin, ~1e-8 m, apart from the nodes' positions) and its joint turned by
+    the weight's moment; ``u = 0`` is an equilibrium to the settling's tolerance (1e-7 of
+    the force scale, measured 1e-8) — without the kept gap the damper's weight, 78 N, is
+    left over."""
+    place = {"position": MID}
+    if where == "spacers":
+        spacers = load_case(EXAMPLES / "benchmark-8-spacers.toml").spacers
+        line = dataclasses.replace(
+            line, spacers=dataclasses.replace(spacers, positions=(10.0, MID, 30.0)))
+    elif where == "section":
+        line, place = load_case(EXAMPLES / "two-span-section.toml"), {"position": 100.0}
+    model = as_model(_with(line, Device(type="torsional_damper", mass=8.0, arm=0.3,
+                                        direction=20.0, rotary_inertia=0.9, stiffness=30.0,
+                                        **place)))
+    f = model.force(model.zeros())
+    assert np.abs(f[model.free]).max() < 1e-7 * model.force_scale
+    gap = model.mesh.hinges.dX[-1]
+    assert gap[2] == pytest.approx(-8.0 * G / model.mesh.hinges.kt[-1], rel=1e-3)
+
+
 def test_a_massless_damper_changes_nothing(line):
     """No mass, no rotary inertia: the joint holds nothing, no node is added and every
     frequency is the bare span's, bit for bit."""

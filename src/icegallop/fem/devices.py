@@ -22,7 +22,7 @@ stiffness of its sub-conductors' ``EA``) is left out.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -161,6 +161,11 @@ class Dampers:
         Its own rotary inertia about the line through its centre of mass [kg·m²].
     stiffness, damping : ndarray, shape (k,)
         Its joint's about the line [N·m/rad] (``inf``: rigid) and [N·m·s/rad].
+    gap : ndarray, shape (k, 3)
+        Its pin's gap at the reference (its node's displacement less the bundle node's
+        in the settling, kept apart from the nodes' positions as
+        :attr:`Hinges.dX <icegallop.fem.mesh.Hinges>`): the pin's stretch under the
+        damper's weight, so that the reference is an equilibrium [m].
     """
 
     bundle: np.ndarray
@@ -169,6 +174,17 @@ class Dampers:
     inertia: np.ndarray
     stiffness: np.ndarray
     damping: np.ndarray
+    gap: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.gap is None:
+            object.__setattr__(self, "gap", np.zeros((len(self), 3)))
+
+    def settled(self, u: np.ndarray, n: int) -> Dampers:
+        """The dampers after a settling ``u (n + k, 6)`` of a mesh of ``n`` nodes besides
+        theirs has been made its reference: the pins' gaps moved with their nodes."""
+        new, node = damper_numbering(n, self.bundle)
+        return replace(self, gap=self.gap + u[node, :3] - u[new[self.bundle], :3])
 
     def __len__(self) -> int:
         return int(self.bundle.size)
@@ -307,7 +323,7 @@ def hinge_dampers(mesh: fe.Mesh, dampers: Dampers | None, X: np.ndarray, theta0:
     a = base + 3 * np.arange(k)
     hngs = fe.hinges(np.r_[h.a, a], np.r_[h.b, a + 1], np.r_[h.kt, np.full(k, pin)],
                      np.r_[h.kr.reshape(-1, 3), kr], np.r_[h.cr.reshape(-1, 3), cr],
-                     np.r_[h.dX.reshape(-1, 3), zero])
+                     np.r_[h.dX.reshape(-1, 3), dampers.gap])
     return fe.make_mesh(m.X, m.theta0, m.free, new_pts, m.strings, m.torsions, bods, m.grounds,
                         hngs, consistent=m.consistent)
 

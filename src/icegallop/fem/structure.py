@@ -669,7 +669,10 @@ def _settle(st: Structure, max_iter: int = 60, key: str = "ice.eccentricity") ->
                              "torsional stiffness)")
     X = st.X + u[:, :3]
     theta0 = st.theta0 + u[:, 3:]
-    return replace(st, X=X, theta0=theta0, settlement=st.settlement + u)
+    dampers = st.dampers
+    if dampers is not None:  # the pins stay closed (their stretch under the weight kept)
+        dampers = dampers.settled(u, st.n_nodes - len(dampers))
+    return replace(st, X=X, theta0=theta0, settlement=st.settlement + u, dampers=dampers)
 
 
 def _positive_definite(K: BlockTri, free: np.ndarray) -> bool:
