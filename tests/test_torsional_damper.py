@@ -89,9 +89,9 @@ def _bundle_plus_damper(base, hub: int, J: float, k: float, c: float):
 def test_the_damper_is_the_bundle_with_its_joint_added_by_hand(line, c):
     """Every complex mode below 6 Hz of the span with a balanced damper at midspan (its
     own node, pin, numbering, joint kernel and dashpot) equals that of the bundle's own
-    matrices with the damper's one DoF added by hand. The pin is a penalty 1e3 times the
-    sub-conductors' ``EA/ℓ``: the modes agree to its compliance, measured 4e-9 in
-    frequency and 2e-12 in damping ratio; bound 1e-6. The dashpot damps the modes that
+    matrices with the damper's one DoF added by hand. The pin is a penalty 100 times the
+    sub-conductors' ``EA/ℓ``: the modes agree to its compliance, measured 4e-8 in
+    frequency and 1e-12 in damping ratio; bound 1e-6. The dashpot damps the modes that
     turn the damper against its hub (up to 0.29 here), the others not at all."""
     m, J, k = 5.0, 0.4, 60.0
     base = as_model(_with(line, Device(type="mass", position=MID, mass=m)))
@@ -182,7 +182,7 @@ def test_a_rigid_joint_is_the_clamped_mass(line, where):
     """``stiffness = inf``: the damper turns with its bundle node, the clamped added mass of
     the same mass and rotary inertia (on a span, on a spacer of a span with spacers, on a
     line section's node, on a circuit's phase). Frequencies to 1e-6 (measured 1e-8 to
-    2e-7: the pin and the rigid joint are penalties 1e3 times the conductor's ``EA/ℓ``)."""
+    9e-8: the pin and the rigid joint are penalties 100 times the conductor's ``EA/ℓ``)."""
     rigid = dict(mass=8.0, rotary_inertia=0.9)
     if where in ("span", "spacers"):
         if where == "spacers":
@@ -208,9 +208,10 @@ def test_a_rigid_eccentric_damper_is_the_clamped_pendulum(line):
     """An eccentric damper (20 kg, 0.3 m off the hinge, turned 25° off hanging down) on a
     rigid joint: a detuning pendulum with its bob's own rotary inertia clamped beside it.
     Its weight's moment twists the span alike (stations' rotations to 1e-6 of the twist,
-    measured 3e-9) and the frequencies agree to 1e-5: the pin's compliance lowers a mode
-    by about ``(ω/ω_pin)²`` of the damper's share of it, with ``ω_pin = √(k_pin/m)`` ≈ 2e4
-    rad/s for 20 kg — 1e-6 at the tenth mode's 6 Hz (measured 9.7e-7)."""
+    measured 3e-8: the pin's compliance) and the frequencies agree to 1e-5 (measured
+    9.8e-7, the same with a pin ten times stiffer: the damper's node turns about the line
+    only, so the bob's tilt inertia ``m r²`` that the clamped pendulum gives the bundle's
+    tilts is left out)."""
     m, arm, d, J0 = 20.0, 0.3, 25.0, 0.15
     hinge = _damper(mass=m, arm=arm, direction=d, rotary_inertia=J0 + m * arm ** 2,
                     stiffness=INF)
@@ -245,7 +246,7 @@ def test_an_eccentric_damper_s_weight_stiffens_its_joint_by_m_g_r(line):
 def test_the_reference_is_an_equilibrium_with_the_damper_s_weight_on_its_pin(line, where):
     """An eccentric 8 kg damper turned 20° off hanging down: the settled no-wind state is
     the reference, its pin stretched by the damper's weight over the pin's stiffness (its
-    gap kept with the pin, ~1e-8 m, apart from the nodes' positions) and its joint turned by
+    gap kept with the pin, ~1e-7 m, apart from the nodes' positions) and its joint turned by
     the weight's moment; ``u = 0`` is an equilibrium to the settling's tolerance (1e-7 of
     the force scale, measured 1e-8) — without the kept gap the damper's weight, 78 N, is
     left over."""

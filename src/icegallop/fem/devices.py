@@ -29,7 +29,15 @@ import numpy as np
 from icegallop.conventions import RX
 from icegallop.errors import CaseError
 from icegallop.fem import mesh as fe
-from icegallop.fem.line_mesh import PIN_STIFFNESS
+
+#: stiffness of a torsional damper's pin (and of a rigid joint, per m²) relative to the
+#: sub-conductor's ``EA/ℓ`` of its shortest element [N/m, N·m/rad]: the pin's compliance
+#: lowers a mode by about ``(ω/ω_pin)²`` of the damper's share of it, ``ω_pin = √(k/m)``
+#: (a rigid joint is the clamped device to ~1e-6 at 6 Hz); a spacer-damper's pin, ten
+#: times stiffer (:data:`~icegallop.fem.line_mesh.PIN_STIFFNESS`), would double the
+#: time domain's Newton iterations on the benchmark (52 000 against 29 000 in 200 s at
+#: 20 m/s, with 105 refactorisations against none)
+DAMPER_PIN_STIFFNESS = 100.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -329,10 +337,9 @@ def hinge_dampers(mesh: fe.Mesh, dampers: Dampers | None, X: np.ndarray, theta0:
 
 
 def pin_stiffness(axial_stiffness: float, l0: np.ndarray) -> float:
-    """The stiffness of a damper's pin [N/m]: that of a spacer-damper's
-    (:data:`~icegallop.fem.line_mesh.PIN_STIFFNESS` times the sub-conductor's ``EA/ℓ`` of
-    its shortest element)."""
-    return PIN_STIFFNESS * axial_stiffness / float(np.min(l0))
+    """The stiffness of a damper's pin [N/m]: :data:`DAMPER_PIN_STIFFNESS` times the
+    sub-conductor's ``EA/ℓ`` of its shortest element."""
+    return DAMPER_PIN_STIFFNESS * axial_stiffness / float(np.min(l0))
 
 
 __all__ = ["Attachments", "Dampers", "attach", "damper_nodes", "damper_numbering",
