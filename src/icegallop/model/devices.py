@@ -1,7 +1,7 @@
 """Anti-galloping devices fitted to a line: ``[[device]]`` entries of a case.
 
 A device sits on the bundle at one place of one span (on a spacer, or on the equivalent
-model's section node) and is rigidly clamped to it:
+model's section node) and is rigidly clamped to it (a torsional damper: hinged to it):
 
 ``type = "pendulum"`` — a detuning pendulum
     a mass ``mass`` at the end of an arm of length ``arm`` from the clamp, hanging down
