@@ -356,6 +356,34 @@ def test_a_damper_runs_in_every_analysis_and_writes_back_to_its_case():
     assert np.isfinite(run.summary()["mid"]["vertical_ptp_m"])
 
 
+def test_a_damper_on_a_line_section_splits_its_span_s_mode_into_a_labelled_pair():
+    """On the two-span section, a damper at span 1's midspan tuned to its 1-loop torsional
+    mode (0.199 Hz; μ = 5 %): the pair either side of it is ``span1 1-loop torsional`` and
+    ``span1 1-loop torsional (2)``, every label is one mode's, and the other span's 1-loop
+    torsional mode keeps its label and moves by less than 2 % (the section's suspension
+    string couples the spans)."""
+    line = load_case(EXAMPLES / "two-span-section.toml")
+    bare = modal_analysis(line, count=12)
+    texts = [lab.text for lab in bare.labels]
+    i = texts.index("span1 1-loop torsional")
+    fb = float(bare.frequency_hz[i])
+    k = int(np.argmin(np.abs(bare.model.section_X[:, 0] - 200.0)))
+    hub = int(np.flatnonzero(bare.model.section_matrix[k])[0])
+    mu = 0.05
+    dev = Device(type="torsional_damper", span=1, position=200.0, mass=10.0,
+                 rotary_inertia=mu / bare.shapes[i, hub, RX] ** 2, frequency=fb / (1 + mu),
+                 damping_ratio=math.sqrt(3 * mu / (8 * (1 + mu) ** 3)))
+    res = modal_analysis(_with(line, dev), count=12)
+    got = [lab.text for lab in res.labels]
+    assert len(set(got)) == len(got)
+    low, high = (res.frequency_hz[got.index(t)] for t in ("span1 1-loop torsional",
+                                                          "span1 1-loop torsional (2)"))
+    assert low < fb < high
+    other = "span2 1-loop torsional"
+    assert res.frequency_hz[got.index(other)] == pytest.approx(
+        bare.frequency_hz[texts.index(other)], rel=2e-2)
+
+
 @pytest.mark.parametrize("entry, key, problem", [
     ("mass = 5.0\nrotary_inertia = 0.5\nstiffness = -1.0", "device1.stiffness", "positive"),
     ("mass = 5.0\nrotary_inertia = 0.5\nstiffness = 1.0\ndamping = -2.0", "device1.damping",
