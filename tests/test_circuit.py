@@ -193,3 +193,23 @@ def json_round(d):
     import json
 
     return json.loads(json.dumps(d), parse_float=lambda s: float(f"{float(s):.12g}"))
+
+
+def test_an_interphase_spacer_finds_its_node_on_a_phase_settled_by_a_device():
+    # a heavy added mass on phase B settles it (its nodes move along the line by
+    # millimetres); the rod at the same place must still join B's node there, and hang
+    # between the two bundle centres at that station
+    line = load_case("benchmark")
+    a, b = Phase("A"), Phase("B", z=-8.0)
+    mass = Device(type="mass", phase="B", position=200.0, mass=60.0, key="device1")
+    rod = Device(type="interphase", phases=("A", "B"), position=200.0, mass=0.0,
+                 axial_stiffness=1.0e7, key="device2")
+    model = as_model(_circuit(line, a, b, devices=(mass, rod)))
+    mesh = model.mesh
+    s = mesh.strings
+    ends = mesh.points.node[[s.a[-1], s.b[-1]]]
+    # the rod's ends: the bundle centres at 200 m of A and of B (8 m apart, to the sag
+    # change the 60 kg makes: centimetres)
+    dx = mesh.X[ends[1]] - mesh.X[ends[0]]
+    assert abs(dx[0]) < 1e-2 and abs(abs(dx[2]) - 8.0) < 0.5
+    assert s.l0[-1] == pytest.approx(float(np.linalg.norm(dx)), rel=1e-12)

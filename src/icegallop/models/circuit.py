@@ -159,8 +159,10 @@ class CircuitModel(Model):
     def _bundle_node(self, p: int, device) -> int:
         """The circuit node of phase ``p``'s bundle at a device's span and position."""
         m = self.phase_models[p]
-        x0 = m.section_X[0, 0]
-        secs = m.section_X[:, 0] - x0
+        # where the stations were strung, not where they are at the reference: devices of
+        # the phase settle it and move its nodes along the line by millimetres
+        sx = np.asarray(m.structure.station_x)
+        secs = sx - sx[0]
         spans = self.line.all_spans
         start = sum(sp.length for sp in spans[:device.span - 1])
         want = start + device.position
