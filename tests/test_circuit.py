@@ -213,3 +213,27 @@ def test_an_interphase_spacer_finds_its_node_on_a_phase_settled_by_a_device():
     dx = mesh.X[ends[1]] - mesh.X[ends[0]]
     assert abs(dx[0]) < 1e-2 and abs(abs(dx[2]) - 8.0) < 0.5
     assert s.l0[-1] == pytest.approx(float(np.linalg.norm(dx)), rel=1e-12)
+
+
+def test_a_circuit_run_figure_draws_every_phase(two):
+    # the run's figure of a circuit: every phase's midspan history, and every phase's
+    # envelope over its own stations (not the phases' sections run together as one line)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from icegallop.analysis.timedomain import SimulationSettings, simulate
+
+    _, free, _ = two
+    run = simulate(free, 16.0, SimulationSettings(duration=4.0, dt=0.02, snapshot_dt=0.2,
+                                                  tail=0.5), estimate_settling=False)
+    fig = run.plot()
+    top = fig.axes[0]
+    assert [ln.get_label() for ln in top.lines] == ["A midspan", "B midspan"]
+    env = fig.axes[5]
+    lines = [ln for ln in env.lines if ln.get_label().startswith("vertical")]
+    assert [ln.get_label() for ln in lines] == ["vertical ptp [m] (A)", "vertical ptp [m] (B)"]
+    model = run.model
+    for ln, (_, _, own, _) in zip(lines, model.bundles, strict=True):
+        x = ln.get_xdata()
+        # each phase's line runs once along its own span, left to right
+        assert len(x) == own.x.size and np.all(np.diff(x) > 0)

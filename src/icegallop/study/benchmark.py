@@ -263,7 +263,7 @@ def _analyses(lines: dict, plan: BenchmarkPlan, top: _progress.Task,
             hopf = hopf_points(line, _branch_range(stab), stab=stab)
             calls += [(case, "branch", h.label) for h in hopf[:plan.branches]]
         calls += [(case, "orbits", None), (case, "energy", None)]
-    calls.sort(key=lambda c: ("branch", "orbits", "energy").index(c[1]))  # longest first
+    calls.sort(key=lambda c: ("orbits", "branch", "energy").index(c[1]))  # longest first
     found: dict[str, dict[str, list]] = {case: {"branch": []} for case in lines}
     n = min(workers or os.cpu_count() or 1, len(calls))
     with _phase(top, f"energy method, orbits and branches ({len(calls)} analyses on "
