@@ -84,19 +84,24 @@ def block_benchmark(summary: dict, speed: dict) -> str:
         c = s["cases"][case]
         a = c["amplitudes_20"]
         td = a["time_domain"]
-        if td.get("settled"):
+        spread_max = max(td["windows"][k]["spread"] for k in td["windows"])
+        if td.get("settled") and spread_max <= 0.05:
             rows.append(f"| {sign}, 20 m/s, midspan peak-to-peak v / h / rot, time domain "
                         f"(settled) | {_triplet(td)} | CRIEPI {_triplet(a['paper']['CRIEPI'])} |")
         else:
-            # a motion that does not settle has no one amplitude: its range over windows of
-            # the tail, never one realisation (another machine's run gives another number)
+            # a motion that does not settle (or whose windows of ~10 periods differ by more
+            # than the 5 % of the settled test) has no one amplitude: its range over windows
+            # of the tail, never one realisation (another machine's run gives another number)
             w = td["windows"]
             spread = " / ".join(f"{w[k]['min']:.{d}f}–{w[k]['max']:.{d}f}{u}"
                                 for k, d, u in (("vertical_ptp_m", 1, " m"),
                                                 ("horizontal_ptp_m", 1, " m"),
                                                 ("rotation_ptp_deg", 0, "°")))
+            why = ("not settled" if not td.get("settled") else
+                   f"the tail's halves agree, but its windows differ by up to "
+                   f"{100 * spread_max:.0f} %")
             rows.append(f"| {sign}, 20 m/s, midspan peak-to-peak v / h / rot, time domain "
-                        f"(not settled: the range over windows of ~10 periods of the tail) | "
+                        f"({why}: the range over windows of ~10 periods of the tail) | "
                         f"{spread} | CRIEPI {_triplet(a['paper']['CRIEPI'])} |")
         orbits = c["orbits_20"]
         stable = [x for x in orbits["orbits"] if x["stable"]]
@@ -146,7 +151,18 @@ def block_speed(summary: dict, speed: dict) -> str:
         f"| a turbulent run over a smooth one (Δt = 1 ms) | "
         f"{speed['turbulent_over_smooth_dt_0.001']:.2f}× |",
     ]
-    return (f"One core ({speed['blas']}; the machine's yardstick "
+    if "turbulent_over_smooth_dt_0.01" in speed:
+        rows.append(f"| same, Δt = 10 ms | {speed['turbulent_over_smooth_dt_0.01']:.2f}× |")
+    if "modes_json_s" in speed:  # fresh processes, wall time
+        rows += [f"| start-up: `icegallop modes benchmark --json` | "
+                 f"{speed['modes_json_s']:.2f} s wall |",
+                 f"| start-up: a 1 s `icegallop simulate benchmark --wind 20 --json` | "
+                 f"{speed['simulate_1_s_s']:.2f} s wall |"]
+    if "study_full_s" in speed:  # both cores
+        rows += [f"| `icegallop benchmark` (two cores) | {speed['study_full_s'] / 60:.1f} min |",
+                 f"| `icegallop benchmark --quick` (two cores) | "
+                 f"{speed['study_quick_s']:.0f} s |"]
+    return (f"One core unless said ({speed['blas']}; the machine's yardstick "
             f"{speed['machine_reference_ns']:.2f} ns per dependent multiply-add), from "
             "`python benchmarks/speed.py`:\n\n" + "\n".join(rows) + "\n")
 
