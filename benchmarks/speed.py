@@ -1,6 +1,6 @@
 """The speed figures of the README, measured in one run.
 
-    python benchmarks/speed.py [--time-domain] [--study] [--record docs/speed.json]
+    python benchmarks/speed.py [--time-domain] [--study | --quick-study] [--record docs/speed.json]
 
 Prints, for the benchmark span (ice −10°) on one core, with the BLAS thread setting and a
 speed yardstick of this machine measured in the same run (a compiled loop of dependent
@@ -15,7 +15,8 @@ and the turbulent over smooth ratios at 10 ms and 1 ms, with Newton iterations a
 refactorisations per step), and merges them into the record. Every run also times the
 start-up of two small commands in fresh processes (``icegallop modes benchmark --json``
 and a 1 s ``simulate``: the best of three, the kernels' cache warm); ``--study`` times
-``icegallop benchmark --quick`` and the full study as well (about ten minutes more).
+``icegallop benchmark --quick`` and the full study as well (about twenty minutes more);
+``--quick-study`` times only the quick study and merges it into the record.
 The other scripts in this
 folder go deeper into each analysis; ``benchmarks/profile_timedomain.md`` is where the time
 of a step goes.
@@ -72,10 +73,10 @@ def startup(out: dict) -> None:
         print(f"icegallop {' '.join(args)}: {out[key]:.2f} s wall (target {target:g} s)")
 
 
-def study(out: dict) -> None:
-    """Time the quick and the full benchmark study into ``out`` and print it."""
+def study(out: dict, full: bool = True) -> None:
+    """Time the quick (and the full) benchmark study into ``out`` and print it."""
     for key, extra, target in (("study_quick_s", ["--quick"], 60.0),
-                               ("study_full_s", [], 240.0)):
+                               ("study_full_s", [], 240.0))[:2 if full else 1]:
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
             subprocess.run([sys.executable, "-m", "icegallop.cli", "benchmark", *extra,
@@ -92,7 +93,18 @@ def main() -> None:
                     help="only the time domain's figures (real-time factors, turbulent runs)")
     ap.add_argument("--study", action="store_true",
                     help="also time the quick and the full benchmark study")
+    ap.add_argument("--quick-study", action="store_true",
+                    help="only time the quick benchmark study, merged into the record")
     args = ap.parse_args()
+    if args.quick_study:
+        out = {}
+        study(out, full=False)
+        if args.record:
+            path = Path(args.record)
+            record = json.loads(path.read_text()) if path.exists() else {}
+            path.write_text(json.dumps({**record, **out}, indent=1) + "\n")
+            print(f"merged into {args.record}")
+        return
 
     import icegallop as ig
     from icegallop.aero.wind import synthesize

@@ -25,7 +25,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from icegallop.study.benchmark import time_domain_cycle
+from icegallop.study.benchmark import one_amplitude, time_domain_cycle
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMMARY = ROOT / "docs" / "benchmark-summary.json"
@@ -85,7 +85,7 @@ def block_benchmark(summary: dict, speed: dict) -> str:
         a = c["amplitudes_20"]
         td = a["time_domain"]
         spread_max = max(td["windows"][k]["spread"] for k in td["windows"])
-        if td.get("settled") and spread_max <= 0.05:
+        if one_amplitude(td):
             rows.append(f"| {sign}, 20 m/s, midspan peak-to-peak v / h / rot, time domain "
                         f"(settled) | {_triplet(td)} | CRIEPI {_triplet(a['paper']['CRIEPI'])} |")
         else:

@@ -64,14 +64,19 @@ def benchmark_case_lines(case: str, c: dict) -> list[str]:
     onset = "none up to 20 m/s" if o["stability"] is None else f"{o['stability']:.2f} m/s"
     out = [f"  {case} (ice {c['ice_angle_deg']:+g} deg): galloping onset {onset} (paper "
            f"{o['paper']:g} m/s); at 20 m/s, vertical peak-to-peak at midspan:"]
+    from icegallop.study.benchmark import one_amplitude
+
     if not td:
         tdt = "no run at 20 m/s"
-    elif td.get("settled"):
+    elif one_amplitude(td):
         tdt = f"{td['vertical_ptp_m']:.2f} m (settled)"
     else:
         w = td["windows"]["vertical_ptp_m"]
+        why = "" if not td.get("settled") else (
+            f": its windows differ by up to "
+            f"{100 * max(x['spread'] for x in td['windows'].values()):.0f} %")
         tdt = (f"{w['min']:.2f} to {w['max']:.2f} m over windows of ~10 periods (not "
-               f"settled; {td['vertical_ptp_m']:.2f} m over the whole tail)")
+               f"settled{why}; {td['vertical_ptp_m']:.2f} m over the whole tail)")
     out.append(f"    time domain:     {tdt}; paper (CRIEPI) "
                f"{paper['CRIEPI']['vertical_ptp_m']:g} m")
     orbits = c.get("orbits_20", {}).get("orbits", [])

@@ -25,9 +25,11 @@ class LazyGroup(click.Group):
     """A group whose commands' modules are imported on first use (:data:`COMMANDS`)."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
+        """Every command's name (those of the table and any added to the group)."""
         return sorted(set(COMMANDS) | set(self.commands))
 
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        """The command ``cmd_name``, its module imported first if it is not yet."""
         if cmd_name not in self.commands and cmd_name in COMMANDS:
             import_module(f"icegallop.cli.{COMMANDS[cmd_name]}")  # it adds its commands
         return self.commands.get(cmd_name)

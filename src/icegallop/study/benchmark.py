@@ -18,7 +18,7 @@ import os
 import threading
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -93,6 +93,8 @@ class BenchmarkPlan:
     verdict_speeds : tuple of float
         Speeds where the energy-method cycles are judged by their Floquet multipliers
         (empty: all).
+    orbit_settings : OrbitSettings
+        Shooting of the periodic orbits at 20 m/s.
     """
 
     speeds: tuple[float, ...]
@@ -101,6 +103,7 @@ class BenchmarkPlan:
     orbit_starts: tuple[str, ...] = ("time_domain", "energy")
     branches: int = 2
     verdict_speeds: tuple[float, ...] = ()
+    orbit_settings: OrbitSettings = field(default_factory=OrbitSettings)
 
     @classmethod
     def full(cls) -> BenchmarkPlan:
@@ -113,9 +116,12 @@ class BenchmarkPlan:
     @classmethod
     def quick(cls) -> BenchmarkPlan:
         """A short version: 0–20 m/s by 2, 200 s simulations at 16 and 20 m/s, the orbit at
-        20 m/s from the time domain only, no branches, energy cycles judged at 20 m/s."""
+        20 m/s from the time domain only, shot at the branches' step (0.02 s: half the cost
+        of a shooting iteration, the period 2e-4 off), no branches, energy cycles judged at
+        20 m/s."""
         return cls(tuple(float(s) for s in range(0, 21, 2)), (16.0, 20.0),
-                   SimulationSettings(duration=200.0, dt=0.01), ("time_domain",), 0, (20.0,))
+                   SimulationSettings(duration=200.0, dt=0.01), ("time_domain",), 0, (20.0,),
+                   OrbitSettings(dt=BRANCH_DT))
 
 
 def _rel(a: float, b: float) -> float:
@@ -137,6 +143,20 @@ def time_domain_cycle(cycles: list[dict], frequency_hz: float, station: str = "m
 
     cands = [c for c in cycles if moves(c)]
     return min(cands, key=lambda c: abs(c["frequency_hz"] - frequency_hz)) if cands else None
+
+
+#: largest spread of a settled tail's windows of ~10 periods (the settled test's 5 %)
+WINDOW_SPREAD = 0.05
+
+
+def one_amplitude(td: dict) -> bool:
+    """Whether a time-domain motion of the summary (``amplitudes_20.time_domain``) has one
+    amplitude to quote: its tail settled (the halves within 5 %) and its windows of about
+    ten periods within :data:`WINDOW_SPREAD` of one another. A motion whose halves happen
+    to agree while its windows differ by a third (the +10° benchmark) has none: its window
+    range is what to quote."""
+    spread = max((w["spread"] for w in td.get("windows", {}).values()), default=0.0)
+    return bool(td.get("settled")) and spread <= WINDOW_SPREAD
 
 
 def _td_onset(speeds, ptp, threshold: float = 0.1) -> float | None:
@@ -309,7 +329,8 @@ def _case_analysis(case: str, kind: str, label: str | None, plan: BenchmarkPlan,
                               onset=stab)
     if kind == "orbits":
         return periodic_orbits(line, 20.0, plan.orbit_starts,
-                               simulation=SimulationSettings(duration=300.0, dt=0.01))
+                               simulation=SimulationSettings(duration=300.0, dt=0.01),
+                               settings=plan.orbit_settings)
     return orbit_branches(line, _branch_range(stab), modes=[label], stab=stab,
                           settings=OrbitSettings(dt=BRANCH_DT),
                           continuation=BRANCH_CONTINUATION)

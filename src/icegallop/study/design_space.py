@@ -36,14 +36,25 @@ import hashlib
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol
 
 from icegallop.errors import CaseError
 from icegallop.model.devices import MAX_ARM, MAX_MASS, Device
 
 if TYPE_CHECKING:
     from icegallop.model.line import Line
-    from icegallop.study.design import DesignProblem
+
+
+class DesignProblem(Protocol):
+    """What a design space reads of the search's problem
+    (:class:`icegallop.study.design.DesignProblem`, which imports this module)."""
+
+    line: Line
+    mass_bounds: tuple[float, float] | None
+    arm_bounds: tuple[float, float] | None
+    stiffness_bounds: tuple[float, float] | None
+    length_bounds: tuple[float, float] | None
+    coefficients: Any
 
 #: a candidate place: the phase (None on one bundle, and for an interphase spacer, which
 #: is on two), the span (from 1) and the distance from its left support [m]

@@ -91,7 +91,9 @@ def _start_run(ctx: Context, wind: float, settings):
     time constants of that growth — until the peak-to-peak of its last ten periods has
     grown over the ten before by less than 10 %, or less than half the mode's linear growth
     where that is smaller (:func:`_growing`: the motion has reached its cycle, if not
-    settled on it, and shooting does the rest), or :data:`MAX_START_DURATION`.
+    settled on it, and shooting does the rest), or until it has grown in one run and shrunk
+    in the next (or the other way: a motion whose size fluctuates, which does not settle),
+    or :data:`MAX_START_DURATION`.
 
     Returns
     -------
@@ -125,7 +127,14 @@ def _start_run(ctx: Context, wind: float, settings):
     total = settings.duration
     if res.settled:
         return res, total
-    while sigma > 0 and total < MAX_START_DURATION and _growing(res, sigma):
+    trend = 0  # the direction the motion's size changed in the last run: +1, −1
+    while sigma > 0 and total < MAX_START_DURATION and (now := _growing(res, sigma)):
+        if trend and now != trend:
+            # it grew and then shrank (or the other way): its size fluctuates, as that of a
+            # motion that does not settle does, rather than approaching a cycle; running on
+            # (to 10 000 s) would only change which of its states the shooting starts from
+            break
+        trend = now
         more = min(max(total, 3.0 / sigma), MAX_START_DURATION - total)
         more = settings.dt * max(4, round(more / settings.dt))
         res = simulate(model, wind, replace(settings, duration=more),
@@ -154,17 +163,17 @@ def _ten_period_ratio(run) -> tuple[float, float]:
     return float(np.ptp(x[-n:]) / max(np.ptp(x[-2 * n:-n]), 1e-300)), f
 
 
-def _growing(run, sigma: float) -> bool:
+def _growing(run, sigma: float) -> int:
     """Whether a run's motion has not reached its cycle yet, with the least stable mode
-    growing at ``sigma`` [1/s]: over its last ten periods the peak-to-peak changed by more
+    growing at ``sigma`` [1/s]: over its last ten periods the peak-to-peak grew by more
     than 10 %, or by more than half what that growth gives in ten periods when that is less
-    (a slow growth just above the onset) — or it still decays (the perturbation's other
-    modes die out before the growing one shows)."""
+    (a slow growth just above the onset): +1 — or it still decays (the perturbation's other
+    modes die out before the growing one shows): −1; 0 when it has reached it."""
     r, f = _ten_period_ratio(run)
     if not math.isfinite(f) or f <= 0:
-        return False
-    linear = math.expm1(10.0 * max(sigma, 0.0) / f)
-    return r > 1.0 + min(0.1, 0.5 * linear) or r < 1.0 - min(0.1, 0.5 * linear)
+        return 0
+    tol = min(0.1, 0.5 * math.expm1(10.0 * max(sigma, 0.0) / f))
+    return 1 if r > 1.0 + tol else -1 if r < 1.0 - tol else 0
 
 
 def _changing(run, change: float) -> bool:
