@@ -740,9 +740,11 @@ def _message(branches, hopf, speeds: tuple[float, float], bifs) -> str:
 
 def merge_branches(results: list[BranchResult]) -> BranchResult:
     """One result from several :func:`orbit_branches` calls over the same speed range
-    (e.g. one per Hopf point, run in parallel): what a single call following all their
-    Hopf points in that order gives — the branches numbered in order, their bifurcations
+    (e.g. one per Hopf point, run in parallel), laid out as a single call following all
+    their Hopf points in that order — the branches numbered in order, their bifurcations
     renumbered, the failures and Hopf points listed together, the cost counters summed.
+    A single call shares its cached flows between the branches, so its points agree with
+    separate calls' to the shooting's tolerance, not bit for bit.
 
     Parameters
     ----------
