@@ -41,11 +41,8 @@ import dataclasses
 import hashlib
 import itertools
 import json
-import multiprocessing
 import os
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures import TimeoutError as FutureTimeout
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -435,33 +432,16 @@ def _evaluator(scheduler: str | None, workers: int) -> Iterator[Callable]:
 
         yield serial
         return
-    from icegallop.study.sweep import _ignore_sigint, _single_threaded_blas
+    from icegallop.study.pool import as_finished, worker_pool
 
-    with _single_threaded_blas():
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint,
-                                   mp_context=multiprocessing.get_context("spawn"))
+    with worker_pool(workers) as pool:
+        def parallel(calls: list[tuple]) -> list[dict]:
+            out: list[dict] = [{}] * len(calls)
+            for i, res in as_finished(pool, [(score, tuple(c)) for c in calls]):
+                out[i] = res
+            return out
 
-    def parallel(calls: list[tuple]) -> list[dict]:
-        futures = [pool.submit(score, *c) for c in calls]
-        out = []
-        for f in futures:
-            while True:
-                interrupt.check()
-                try:
-                    out.append(f.result(timeout=0.2))
-                    break
-                except FutureTimeout:
-                    continue
-        return out
-
-    try:
         yield parallel
-    except BaseException:
-        for proc in list(getattr(pool, "_processes", {}).values()):
-            proc.terminate()
-        pool.shutdown(wait=False)
-        raise
-    pool.shutdown(wait=True)
 
 
 def design(problem: DesignProblem, out: str | Path, *, scheduler: str | None = None,

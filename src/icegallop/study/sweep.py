@@ -47,8 +47,6 @@ from icegallop.study import ANALYSES
 from icegallop.study.pool import (
     as_finished,
     check_stop,
-    ignore_sigint,
-    single_threaded_blas,
     worker_pool,
 )
 from icegallop.study.registry import REGISTRY
@@ -413,9 +411,6 @@ def _execute(tasks: list[Task], case_text: str, settings: dict, scheduler: str |
                                             for t in tasks], stop):
             yield tasks[i], result
 
-
-_ignore_sigint = ignore_sigint  # the names the device search imports
-_single_threaded_blas = single_threaded_blas
 
 
 #: seconds to wait for a Dask scheduler to answer
