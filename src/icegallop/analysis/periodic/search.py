@@ -104,15 +104,14 @@ def _start_run(ctx: Context, wind: float, settings):
     """
     from dataclasses import replace
 
-    from icegallop.analysis.stability import stability
+    from icegallop.analysis.stability import growth_rates
     from icegallop.analysis.timedomain import SimulationSettings, simulate
 
     model = ctx.model
     settings = settings or SimulationSettings(duration=START_DURATION, dt=START_DT)
     if not isinstance(settings, SimulationSettings):
         raise CaseError("simulation", "must be SimulationSettings or a SimulationResult")
-    stab = stability(model, [wind], refine=False)
-    sigma = max(float(m.eigenvalues[0].real) for m in stab.modes)
+    sigma = float(growth_rates(model, wind).max())
     if 0.0 < sigma < 1.0 / SLOW_GROWTH:
         raise StaysAtRest(f"the time domain would stay near the static state for "
                                f"thousands of seconds at {wind:g} m/s: its least stable mode "
