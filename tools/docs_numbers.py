@@ -25,7 +25,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from icegallop.study.benchmark import one_amplitude, time_domain_cycle
+from icegallop.study.benchmark import one_amplitude, time_domain_cycle, window_spread
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMMARY = ROOT / "docs" / "benchmark-summary.json"
@@ -84,7 +84,6 @@ def block_benchmark(summary: dict, speed: dict) -> str:
         c = s["cases"][case]
         a = c["amplitudes_20"]
         td = a["time_domain"]
-        spread_max = max(td["windows"][k]["spread"] for k in td["windows"])
         if one_amplitude(td):
             rows.append(f"| {sign}, 20 m/s, midspan peak-to-peak v / h / rot, time domain "
                         f"(settled) | {_triplet(td)} | CRIEPI {_triplet(a['paper']['CRIEPI'])} |")
@@ -99,7 +98,7 @@ def block_benchmark(summary: dict, speed: dict) -> str:
                                                 ("rotation_ptp_deg", 0, "°")))
             why = ("not settled" if not td.get("settled") else
                    f"the tail's halves agree, but its windows differ by up to "
-                   f"{100 * spread_max:.0f} %")
+                   f"{100 * window_spread(td):.0f} %")
             rows.append(f"| {sign}, 20 m/s, midspan peak-to-peak v / h / rot, time domain "
                         f"({why}: the range over windows of ~10 periods of the tail) | "
                         f"{spread} | CRIEPI {_triplet(a['paper']['CRIEPI'])} |")

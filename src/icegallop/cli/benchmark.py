@@ -64,7 +64,7 @@ def benchmark_case_lines(case: str, c: dict) -> list[str]:
     onset = "none up to 20 m/s" if o["stability"] is None else f"{o['stability']:.2f} m/s"
     out = [f"  {case} (ice {c['ice_angle_deg']:+g} deg): galloping onset {onset} (paper "
            f"{o['paper']:g} m/s); at 20 m/s, vertical peak-to-peak at midspan:"]
-    from icegallop.study.benchmark import one_amplitude
+    from icegallop.study.benchmark import one_amplitude, window_spread
 
     if not td:
         tdt = "no run at 20 m/s"
@@ -74,7 +74,7 @@ def benchmark_case_lines(case: str, c: dict) -> list[str]:
         w = td["windows"]["vertical_ptp_m"]
         why = "" if not td.get("settled") else (
             f": its windows differ by up to "
-            f"{100 * max(x['spread'] for x in td['windows'].values()):.0f} %")
+            f"{100 * window_spread(td):.0f} %")
         tdt = (f"{w['min']:.2f} to {w['max']:.2f} m over windows of ~10 periods (not "
                f"settled{why}; {td['vertical_ptp_m']:.2f} m over the whole tail)")
     out.append(f"    time domain:     {tdt}; paper (CRIEPI) "

@@ -149,14 +149,19 @@ def time_domain_cycle(cycles: list[dict], frequency_hz: float, station: str = "m
 WINDOW_SPREAD = 0.05
 
 
+def window_spread(td: dict) -> float:
+    """The largest spread of a summary's time-domain motion over its windows of about ten
+    periods, among its components (0 without windows)."""
+    return max((w["spread"] for w in td.get("windows", {}).values()), default=0.0)
+
+
 def one_amplitude(td: dict) -> bool:
     """Whether a time-domain motion of the summary (``amplitudes_20.time_domain``) has one
     amplitude to quote: its tail settled (the halves within 5 %) and its windows of about
     ten periods within :data:`WINDOW_SPREAD` of one another. A motion whose halves happen
     to agree while its windows differ by a third (the +10° benchmark) has none: its window
     range is what to quote."""
-    spread = max((w["spread"] for w in td.get("windows", {}).values()), default=0.0)
-    return bool(td.get("settled")) and spread <= WINDOW_SPREAD
+    return bool(td.get("settled")) and window_spread(td) <= WINDOW_SPREAD
 
 
 def _td_onset(speeds, ptp, threshold: float = 0.1) -> float | None:
